@@ -1,0 +1,247 @@
+"""Every parameter of the method as frozen dataclasses, with dotted-key overrides.
+
+Defaults are Table 1 of the paper (Section V) where it gives a value; the rest are chosen and
+documented per field (``metadata``: symbol, unit, equation, admissible range). A parameter is
+addressed by ``group.field`` (``apf.k_rp``, ``vehicle.mass_kg``); :func:`build_params` applies a
+mapping of such keys and validates every value, raising :class:`ParamError` naming the key.
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+from typing import Any, Mapping
+
+from sumo_apf.errors import InputError
+
+
+class ParamError(InputError):
+    """A bad parameter key or value; the message names the key."""
+
+
+def _p(default: Any, symbol: str, unit: str, eq: str, lo: float | None = None,
+       hi: float | None = None, lo_open: bool = False, doc: str = "") -> Any:
+    """A dataclass field with its documentation and admissible range [lo, hi] (or (lo, hi])."""
+    return field(default=default, metadata={"symbol": symbol, "unit": unit, "eq": eq, "lo": lo,
+                                            "hi": hi, "lo_open": lo_open, "doc": doc})
+
+
+@dataclass(frozen=True)
+class SafetyParams:
+    """Safety-distance models, eqs (1)-(8); Table 1."""
+    t0_s: float = _p(0.8, "t_0", "s", "(3),(6)", 0.0, 5.0, doc="driver response time (Table 1)")
+    a_br_mps2: float = _p(5.47, "a_br", "m/s^2", "(3)", 0.0, 15.0, True,
+                          doc="max braking deceleration of R (Table 1)")
+    d0_m: float = _p(3.0, "d_0", "m", "(3),(6)", 0.0, 50.0, doc="ideal stopping clearance (Table 1)")
+    a_be_mps2: float = _p(5.47, "a_be", "m/s^2", "(6),(8)", 0.0, 15.0, True,
+                          doc="max braking deceleration of E (Table 1)")
+    a_ob_mps2: float = _p(5.47, "a_ob", "m/s^2", "(8)", 0.0, 15.0, True,
+                          doc="max braking deceleration of OB (Table 1)")
+    t_t_s: float = _p(1.0, "T_t", "s", "(8)", 0.0, 5.0,
+                      doc="braking-system delay (Table 1: OCR 'I' read as 1)")
+    lc_time_s: float = _p(2.5, "t", "s", "(2),(5)", 0.0, 20.0, True,
+                          doc="lane-change duration; not in the paper: 2.5 s gives S3's S_f = 21 m")
+
+
+@dataclass(frozen=True)
+class ApfParams:
+    """Improved APF, eqs (13)-(32); Table 1 plus documented choices."""
+    k_b1: float = _p(1.0, "k_b1", "-", "(14)", 0.0, None, doc="left boundary coefficient (Table 1)")
+    k_b2: float = _p(1.0, "k_b2", "-", "(14)", 0.0, None, doc="right boundary coefficient (Table 1)")
+    k_c: float = _p(6.5, "k_c", "-", "(15)", 0.0, None, doc="centreline coefficient (Table 1)")
+    sigma_c: float = _p(0.5, "sigma_c", "m", "(15)", 0.0, None, True,
+                        doc="centreline convergence coefficient (Table 1)")
+    k_b: float = _p(1.6, "k_b", "-", "(19)", 0.0, None, doc="zone I distance coefficient (Table 1)")
+    k_s: float = _p(1.5, "k_s", "-", "(20)", 0.0, None, doc="zone II distance coefficient (Table 1)")
+    risk_lambda: float = _p(1.18e-8, "lambda", "-", "(23)", 0.0, None,
+                            doc="risk coefficient of obstacle (Table 1)")
+    k_rp: float = _p(10.0, "k_rp", "-", "(24)", 0.0, None, doc="position repulsion gain (Table 1)")
+    k_rv: float = _p(12.0, "k_rv", "-", "(26)", 0.0, None, doc="speed repulsion gain (Table 1)")
+    k_attg: float = _p(8.0, "k_attg", "N/m", "(29)", 0.0, None,
+                       doc="global attraction gain; not in the paper (chosen)")
+    k_attv: float = _p(0.05, "k_attv", "N s/m^2", "(30)", 0.0, None,
+                       doc="speed attraction gain; not in the paper (chosen)")
+    crash_angle_deg: float = _p(30.0, "theta", "deg", "(22)", 0.0, 90.0, True,
+                                doc="crash angle of 1/3-overlap crashes; not in the paper (chosen)")
+    goal_ahead_s: float = _p(2.0, "-", "s", "(29)", 0.0, 20.0, True,
+                             doc="goal point: this many seconds of desired speed ahead, on the "
+                                 "target lane's centre; not in the paper (chosen)")
+    classic_k_att: float = _p(8.0, "k_att", "N/m", "(9),(11)", 0.0, None,
+                              doc="classic APF attraction gain (baseline)")
+    classic_k_rep: float = _p(5.0e5, "k_rep", "N m^2", "(10),(12)", 0.0, None,
+                              doc="classic APF repulsion gain (baseline)")
+    classic_rho0_m: float = _p(30.0, "rho_0", "m", "(10),(12)", 0.0, None, True,
+                               doc="classic APF fixed influence range (baseline)")
+
+
+@dataclass(frozen=True)
+class VehicleParams:
+    """The ego: a C-class passenger car. Values of CarSim's 'C-Class, Hatchback' vehicle
+    (CarSim 2019 data set, as published in CarSim-based studies): m = 1270 kg, I_z = 1536.7 kg m^2,
+    a = 1.015 m, b = 1.895 m; cornering stiffness chosen as 60 kN/rad per tyre (linear range)."""
+    mass_kg: float = _p(1270.0, "m", "kg", "(18),(33)", 0.0, None, True, doc="mass")
+    iz_kgm2: float = _p(1536.7, "I_z", "kg m^2", "(33)", 0.0, None, True, doc="yaw inertia")
+    a_m: float = _p(1.015, "a", "m", "(18),(33)", 0.0, None, True, doc="CG to front axle")
+    b_m: float = _p(1.895, "b", "m", "(18),(33)", 0.0, None, True, doc="CG to rear axle")
+    c_yf_npr: float = _p(60000.0, "C_yf = k_1/2", "N/rad", "(34),(35)", 0.0, None, True,
+                         doc="front cornering stiffness per tyre")
+    c_yr_npr: float = _p(60000.0, "C_yr = k_2/2", "N/rad", "(34),(35)", 0.0, None, True,
+                         doc="rear cornering stiffness per tyre")
+    length_m: float = _p(4.5, "-", "m", "-", 0.0, 20.0, True, doc="body length")
+    width_m: float = _p(1.8, "w", "m", "(23)", 0.0, 5.0, True, doc="body width")
+    front_overhang_m: float = _p(0.8, "-", "m", "-", 0.0, 5.0,
+                                 doc="front bumper ahead of the front axle")
+    delta_max_deg: float = _p(25.0, "delta_max", "deg", "(17),(40)", 0.0, 60.0, True,
+                              doc="max front-wheel angle")
+    accel_max_mps2: float = _p(3.0, "-", "m/s^2", "-", 0.0, 10.0, True, doc="max drive acceleration")
+    brake_max_mps2: float = _p(5.47, "a_be", "m/s^2", "(46)", 0.0, 15.0, True,
+                               doc="max braking deceleration (Table 1's a_be)")
+    drive_lag_s: float = _p(0.3, "tau", "s", "-", 0.0, 5.0, True,
+                            doc="first-order lag of the longitudinal response (stands in for "
+                                "CarSim's pedal solver)")
+    substeps: int = _p(4, "-", "-", "RK4", 1, 100, doc="RK4 sub-steps per control period")
+    min_slip_speed_mps: float = _p(3.0, "-", "m/s", "(35)", 0.1, 20.0,
+                                   doc="floor of the slip-angle denominator: no division by vx->0")
+
+    @property
+    def wheelbase_m(self) -> float:
+        """L = a + b, eq (17)."""
+        return self.a_m + self.b_m
+
+
+@dataclass(frozen=True)
+class MpcParams:
+    """Lateral MPC, eqs (37)-(43)."""
+    n_p: int = _p(25, "N_p", "steps", "(39)", 2, 200, doc="prediction horizon")
+    n_c: int = _p(8, "N_c", "steps", "(39)", 1, 200, doc="control horizon (< N_p)")
+    q_yaw: float = _p(2000.0, "Q_phi", "1/rad^2", "(39)", 0.0, None, doc="heading weight")
+    q_y: float = _p(1000.0, "Q_Y", "1/m^2", "(39)", 0.0, None, doc="lateral position weight")
+    r: float = _p(50000.0, "R", "1/rad^2", "(39)", 0.0, None, doc="steering increment weight")
+    rho: float = _p(1.0e5, "rho", "-", "(39)", 0.0, None, doc="slack weight")
+    d_delta_max_dps: float = _p(9.4, "d_delta_max", "deg/s", "(40)", 0.0, None, True,
+                                doc="steering rate bound")
+    beta_max_deg: float = _p(12.0, "beta_y,max", "deg", "(40)", 0.0, 90.0, True,
+                             doc="sideslip bound")
+    ay_max_g: float = _p(0.4, "a_y,max", "g", "(40)", 0.0, 2.0, True, doc="lateral accel bound")
+    max_iter: int = _p(200, "-", "-", "OSQP", 10, 100000, doc="OSQP iteration cap")
+
+
+@dataclass(frozen=True)
+class FuzzyPidParams:
+    """Longitudinal fuzzy-PID, eqs (45)-(46)."""
+    kp0: float = _p(3.0, "k_p0", "1/s", "(46)", 0.0, None, doc="base proportional gain")
+    ki0: float = _p(0.6, "k_i0", "1/s^2", "(46)", 0.0, None, doc="base integral gain")
+    kd0: float = _p(0.03, "k_d0", "-", "(46)", 0.0, None, doc="base derivative gain")
+    e_range_mps: float = _p(6.0, "e", "m/s", "(45)", 0.0, None, True, doc="universe of e")
+    ec_range_mps2: float = _p(6.0, "e_c", "m/s^2", "(45)", 0.0, None, True, doc="universe of e_c")
+    dkp_range: float = _p(2.0, "dk_p", "1/s", "(46)", 0.0, None, True, doc="range of dk_p")
+    dki_range: float = _p(0.6, "dk_i", "1/s^2", "(46)", 0.0, None, True, doc="range of dk_i")
+    dkd_range: float = _p(0.03, "dk_d", "-", "(46)", 0.0, None, True, doc="range of dk_d")
+
+
+@dataclass(frozen=True)
+class PerceptionParams:
+    """Imperfect perception of the others (beyond the paper: its open question)."""
+    noise_std_m: float = _p(0.0, "-", "m", "-", 0.0, 50.0, doc="std of Gaussian position noise")
+    latency_s: float = _p(0.0, "-", "s", "-", 0.0, 5.0, doc="age of the perceived obstacle states")
+
+
+@dataclass(frozen=True)
+class MetricsParams:
+    """Surrogate safety measures."""
+    ttc_threshold_s: float = _p(3.0, "TTC*", "s", "TET/TIT", 0.0, 60.0, True,
+                                doc="TET/TIT threshold (Minderhoud & Bovy 2001)")
+    actors_radius_m: float = _p(200.0, "-", "m", "-", 0.0, 3000.0, True,
+                                doc="actors.csv keeps vehicles within this distance of the ego")
+
+
+@dataclass(frozen=True)
+class SimParams:
+    """SUMO settings."""
+    lateral_resolution_m: float = _p(0.375, "-", "m", "-", 0.01, 3.75, True,
+                                     doc="sublane width (divides the 3.75 m lane)")
+    context_range_m: float = _p(200.0, "-", "m", "-", 1.0, 3000.0, doc="subscription radius")
+
+
+@dataclass(frozen=True)
+class Params:
+    """All parameter groups; the group names are the first part of a dotted key."""
+    safety: SafetyParams = field(default_factory=SafetyParams)
+    apf: ApfParams = field(default_factory=ApfParams)
+    vehicle: VehicleParams = field(default_factory=VehicleParams)
+    mpc: MpcParams = field(default_factory=MpcParams)
+    fuzzy: FuzzyPidParams = field(default_factory=FuzzyPidParams)
+    perception: PerceptionParams = field(default_factory=PerceptionParams)
+    metrics: MetricsParams = field(default_factory=MetricsParams)
+    sim: SimParams = field(default_factory=SimParams)
+
+
+GROUPS: tuple[str, ...] = tuple(f.name for f in dataclasses.fields(Params))
+
+
+def _coerce(key: str, f: dataclasses.Field, value: Any) -> Any:
+    """The value as the field's type, or ParamError naming the key."""
+    want = f.type if isinstance(f.type, str) else f.type.__name__
+    if isinstance(value, bool):
+        raise ParamError(f"{key}: expected a number, got {value!r}")
+    if want == "int":
+        if isinstance(value, float) and value.is_integer():
+            value = int(value)
+        if not isinstance(value, int):
+            raise ParamError(f"{key}: expected an integer, got {value!r}")
+    else:
+        if not isinstance(value, (int, float)):
+            raise ParamError(f"{key}: expected a number, got {value!r}")
+        value = float(value)
+        if not math.isfinite(value):
+            raise ParamError(f"{key}: must be finite, got {value!r}")
+    lo, hi, lo_open = f.metadata["lo"], f.metadata["hi"], f.metadata["lo_open"]
+    if lo is not None and (value < lo or (lo_open and value == lo)):
+        raise ParamError(f"{key}: {value!r} is out of range (must be {'>' if lo_open else '>='} {lo})")
+    if hi is not None and value > hi:
+        raise ParamError(f"{key}: {value!r} is out of range (must be <= {hi})")
+    return value
+
+
+def parse_value(text: str) -> Any:
+    """A ``--set`` value as TOML would read it: number, boolean or (unquoted) string."""
+    import tomllib
+    try:
+        return tomllib.loads(f"v = {text}")["v"]
+    except tomllib.TOMLDecodeError:
+        return text
+
+
+def build_params(overrides: Mapping[str, Any] | None = None) -> Params:
+    """Defaults with ``overrides`` ({"apf.k_rp": 12.0, ...}) applied and validated."""
+    by_group: dict[str, dict[str, Any]] = {g: {} for g in GROUPS}
+    for key, value in (overrides or {}).items():
+        group, _, name = key.partition(".")
+        if group not in by_group or not name:
+            raise ParamError(f"{key}: unknown parameter (groups: {', '.join(GROUPS)})")
+        cls = type(getattr(Params(), group))
+        fields = {f.name: f for f in dataclasses.fields(cls)}
+        if name not in fields:
+            raise ParamError(f"{key}: unknown parameter in [{group}] "
+                             f"(known: {', '.join(fields)})")
+        by_group[group][name] = _coerce(key, fields[name], value)
+    groups = {g: type(getattr(Params(), g))(**vals) for g, vals in by_group.items()}
+    params = Params(**groups)
+    if params.mpc.n_c >= params.mpc.n_p:
+        raise ParamError(f"mpc.n_c: {params.mpc.n_c} must be smaller than mpc.n_p = {params.mpc.n_p}")
+    return params
+
+
+def is_param_key(key: str) -> bool:
+    """True where ``key``'s first part names a parameter group (else it is a scenario key)."""
+    return key.partition(".")[0] in GROUPS
+
+
+def describe() -> list[dict[str, Any]]:
+    """One row per parameter: key, default, symbol, unit, equation, doc (for the README table)."""
+    rows = []
+    for g in GROUPS:
+        obj = getattr(Params(), g)
+        for f in dataclasses.fields(obj):
+            rows.append({"key": f"{g}.{f.name}", "default": getattr(obj, f.name), **f.metadata})
+    return rows

@@ -1,0 +1,55 @@
+"""What the planner sees each step: the ego, the other vehicles and the road (one struct)."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from sumo_apf.vehicle.state import EgoState
+
+
+@dataclass(frozen=True)
+class Road:
+    """A straight road along +X; lanes stacked in +Y from the right edge. Lane 0 is SUMO's
+    right-hand lane."""
+    y_right_m: float = -3.75
+    lane_width_m: float = 3.75
+    n_lanes: int = 2
+
+    @property
+    def y_left_m(self) -> float:
+        """The left boundary's Y."""
+        return self.y_right_m + self.n_lanes * self.lane_width_m
+
+    def lane_centre_m(self, lane: int) -> float:
+        """Y of a lane's centreline."""
+        return self.y_right_m + (lane + 0.5) * self.lane_width_m
+
+    def lane_of(self, y_m: float) -> int:
+        """The lane containing Y (clamped to the road)."""
+        lane = int((y_m - self.y_right_m) // self.lane_width_m)
+        return min(max(lane, 0), self.n_lanes - 1)
+
+
+@dataclass(frozen=True)
+class Obstacle:
+    """Another vehicle: centre position, earth-frame velocity, size, mass, braking capability."""
+    id: str
+    x_m: float
+    y_m: float
+    vx_mps: float
+    vy_mps: float
+    length_m: float
+    width_m: float
+    mass_kg: float
+    yaw_rad: float = 0.0
+    decel_mps2: float = 5.47
+
+
+@dataclass(frozen=True)
+class Snapshot:
+    """The planner's whole input for one step."""
+    time_s: float
+    ego: EgoState
+    obstacles: tuple[Obstacle, ...]
+    road: Road
+    desired_speed_mps: float
+    home_lane: int
