@@ -237,6 +237,11 @@ def is_param_key(key: str) -> bool:
     return key.partition(".")[0] in GROUPS
 
 
+def known_keys() -> frozenset[str]:
+    """Every parameter's dotted key."""
+    return frozenset(row["key"] for row in describe())
+
+
 def describe() -> list[dict[str, Any]]:
     """One row per parameter: key, default, symbol, unit, equation, doc (for the README table)."""
     rows = []

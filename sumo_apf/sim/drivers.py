@@ -1,0 +1,118 @@
+"""Who drives the ego: our stack (planner -> lateral MPC + fuzzy-PID -> bicycle model, the pose
+pushed into SUMO) or SUMO itself (the ``sumo`` baseline, Krauss + SL2015), behind one contract:
+``decide(snap) -> Decision`` then ``advance(ego, decision, bridge) -> next EgoState``."""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from sumo_apf.control.fuzzy_pid import FuzzyPid
+from sumo_apf.control.lateral_mpc import LateralMpc
+from sumo_apf.params import Params
+from sumo_apf.planner.classic_apf import ClassicApfPlanner
+from sumo_apf.planner.improved_apf import ImprovedApfPlanner
+from sumo_apf.planner.plan import LC, LK
+from sumo_apf.sim.bridge import SumoBridge
+from sumo_apf.snapshot import Road, Snapshot
+from sumo_apf.vehicle.dynamics import BicycleModel
+from sumo_apf.vehicle.state import EgoState
+
+#: A SUMO-driven ego further than this from its lane's centre is recorded as changing lane.
+_LC_OFFSET_M = 0.25
+
+
+@dataclass(frozen=True)
+class Decision:
+    """What the driver did this step, for the trajectory record."""
+    steer_rad: float
+    ax_mps2: float
+    ay_mps2: float
+    ref_x_m: float
+    ref_y_m: float
+    target_speed_mps: float
+    mode: str
+    accel_demand_mps2: float = 0.0
+    mpc_status: str = ""
+    mpc_solve_ms: float = math.nan
+    force_y_n: float = math.nan
+
+
+class StackDriver:
+    """The paper's stack: improved (or classic) APF planner, lateral MPC, fuzzy-PID, 3-DOF model."""
+
+    def __init__(self, params: Params, planner_kind: str, dt_s: float, watch) -> None:
+        planner_cls = ImprovedApfPlanner if planner_kind == "improved_apf" else ClassicApfPlanner
+        self.planner = planner_cls(params, dt_s)
+        self.mpc = LateralMpc(params, dt_s)
+        self.pid = FuzzyPid(params, dt_s)
+        self.model = BicycleModel(params.vehicle)
+        self.dt_s = dt_s
+        self._watch = watch
+
+    def decide(self, snap: Snapshot) -> Decision:
+        """Plan, then both trackers."""
+        plan = self.planner.plan(snap)
+        self._watch.lap("planner")
+        steer, mpc_debug = self.mpc.update(snap.ego, plan)
+        self._watch.lap("mpc")
+        accel, _ = self.pid.update(snap.ego.vx_mps, plan.target_speed_mps)
+        self._watch.lap("fuzzy_pid")
+        ax, ay = self.model.accelerations(snap.ego, steer)
+        return Decision(steer_rad=steer, ax_mps2=ax, ay_mps2=ay, ref_x_m=float(plan.x_m[1]),
+                        ref_y_m=float(plan.y_m[1]), target_speed_mps=plan.target_speed_mps,
+                        mode=plan.mode, accel_demand_mps2=accel, mpc_status=str(_get(mpc_debug, "status")),
+                        mpc_solve_ms=float(_get(mpc_debug, "solve_ms")),
+                        force_y_n=float(plan.debug.get("F_y", math.nan)))
+
+    def advance(self, ego: EgoState, decision: Decision, bridge: SumoBridge) -> EgoState:
+        """Our dynamics move the ego; its pose goes to SUMO; SUMO steps."""
+        nxt = self.model.step(ego, decision.steer_rad, decision.accel_demand_mps2, self.dt_s)
+        self._watch.lap("dynamics")
+        bridge.push_ego(nxt)
+        bridge.step()
+        self._watch.lap("sumo_step")
+        return nxt
+
+
+class SumoDriver:
+    """SUMO's own driver models drive the ego (the ``sumo`` baseline), recorded like ours."""
+
+    def __init__(self, params: Params, road: Road, dt_s: float, watch) -> None:
+        self.road = road
+        self.dt_s = dt_s
+        self.wheelbase_m = params.vehicle.wheelbase_m
+        self._watch = watch
+        self._last: EgoState | None = None
+
+    def decide(self, snap: Snapshot) -> Decision:
+        """Estimates from SUMO's motion: kinematic steering from the yaw rate, accelerations from
+        finite differences."""
+        ego = snap.ego
+        prev = self._last or ego
+        self._last = ego
+        ax = (ego.vx_mps - prev.vx_mps) / self.dt_s
+        ay = ego.vx_mps * ego.yaw_rate_rps
+        steer = math.atan(self.wheelbase_m * ego.yaw_rate_rps / max(ego.vx_mps, 1.0))
+        lane = self.road.lane_of(ego.y_m)
+        mode = LC if abs(ego.y_m - self.road.lane_centre_m(lane)) > _LC_OFFSET_M else LK
+        return Decision(steer_rad=steer, ax_mps2=ax, ay_mps2=ay, ref_x_m=math.nan,
+                        ref_y_m=math.nan, target_speed_mps=snap.desired_speed_mps, mode=mode)
+
+    def advance(self, ego: EgoState, decision: Decision, bridge: SumoBridge) -> EgoState:
+        """SUMO steps and moves the ego itself."""
+        bridge.step()
+        self._watch.lap("sumo_step")
+        return bridge.ego_state_from_sumo()
+
+
+def _get(debug, name: str):
+    """A field of a controller's debug record (dataclass or dict)."""
+    return debug[name] if isinstance(debug, dict) else getattr(debug, name)
+
+
+def make_driver(params: Params, planner_kind: str, road: Road, dt_s: float, watch):
+    """The driver for a scenario's ``planner.kind``."""
+    if planner_kind == "sumo":
+        return SumoDriver(params, road, dt_s, watch)
+    return StackDriver(params, planner_kind, dt_s, watch)
+

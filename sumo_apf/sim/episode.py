@@ -1,0 +1,262 @@
+"""One episode: the closed loop of DESIGN.md, from a Scenario and a seed to records and metrics.
+
+Each step: sense (SUMO's context subscription -> Snapshot, through optional imperfect perception),
+check safety on the true states (our footprint test decides ``collision``), decide (planner +
+trackers, or SUMO for the baseline), record, advance (dynamics -> pose pushed to SUMO -> SUMO step).
+SUMO's drivers react to the ego with one step of lag: SUMO updates every driver from the previous
+step's positions.
+"""
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from sumo_apf import footprint, metrics, report
+from sumo_apf.sim.bridge import BridgeConfig, SumoBridge, SumoError
+from sumo_apf.sim.drivers import Decision, make_driver
+from sumo_apf.sim.network import NET_FILE, VTYPES_FILE, load_network
+from sumo_apf.sim.perception import Perception
+from sumo_apf.sim.scenario import Scenario, resolve_actors
+from sumo_apf.sim.stopwatch import Stopwatch
+from sumo_apf.snapshot import Obstacle, Snapshot
+from sumo_apf.vehicle.state import EgoState
+
+EGO_ID = "ego"
+
+
+class EgoLeftRoad(RuntimeError):
+    """The ego's centre left the road: the episode ends with status ``error``."""
+
+
+@dataclass
+class EpisodeResult:
+    """An episode's metrics row, plus its tables when they were asked for."""
+    row: dict[str, Any]
+    trajectory: dict[str, Any] | None = None
+    actors: dict[str, Any] | None = None
+
+
+class _Recorder:
+    """Preallocated per-step arrays of the trajectory and the safety inputs of the metrics."""
+
+    def __init__(self, n_steps: int, keep_actors: bool, actors_radius_m: float) -> None:
+        self.n = 0
+        self.cols = {c: np.full(n_steps, np.nan) for c in report.TRAJECTORY_COLUMNS
+                     if c not in ("mode", "mpc_status")}
+        self.mode: list[str] = []
+        self.mpc_status: list[str] = []
+        self.safety = {k: np.full(n_steps, np.nan) for k in
+                       ("min_gap_m", "leader_gap_m", "leader_speed_mps", "n_vehicles")}
+        self.collided = np.zeros(n_steps, dtype=bool)
+        self.keep_actors = keep_actors
+        self.actors_radius_m = actors_radius_m
+        self.actor_rows: list[tuple] = []
+
+    def add(self, t: float, ego: EgoState, d: Decision, lane: int) -> None:
+        """One trajectory row (the state at t and what the driver did)."""
+        k = self.n
+        c = self.cols
+        c["time_s"][k] = t
+        c["x_m"][k], c["y_m"][k] = ego.x_m, ego.y_m
+        c["yaw_deg"][k] = math.degrees(ego.yaw_rad)
+        c["speed_mps"][k] = ego.speed_mps
+        c["vx_mps"][k], c["vy_mps"][k] = ego.vx_mps, ego.vy_mps
+        c["yaw_rate_dps"][k] = math.degrees(ego.yaw_rate_rps)
+        c["steer_deg"][k] = math.degrees(d.steer_rad)
+        c["ax_mps2"][k], c["ay_mps2"][k] = d.ax_mps2, d.ay_mps2
+        c["sideslip_deg"][k] = math.degrees(ego.sideslip_rad)
+        c["lane_index"][k] = lane
+        c["ref_x_m"][k], c["ref_y_m"][k] = d.ref_x_m, d.ref_y_m
+        c["target_speed_mps"][k] = d.target_speed_mps
+        c["mpc_solve_ms"][k] = d.mpc_solve_ms
+        c["force_y_n"][k] = d.force_y_n
+        self.mode.append(d.mode)
+        self.mpc_status.append(d.mpc_status)
+        self.n += 1
+
+    def add_actors(self, t: float, ego: EgoState, vehicles: list[tuple]) -> None:
+        """actors.csv rows of the vehicles within the radius of the ego."""
+        if not self.keep_actors:
+            return
+        for vid, x, y, yaw, speed, lane, length, width in vehicles:
+            if math.hypot(x - ego.x_m, y - ego.y_m) <= self.actors_radius_m:
+                self.actor_rows.append((t, vid, x, y, math.degrees(yaw), speed, lane, length, width))
+
+    def trajectory(self) -> dict[str, Any]:
+        """The trajectory table (column -> values), jerk from the recorded ax."""
+        n = self.n
+        table: dict[str, Any] = {c: v[:n] for c, v in self.cols.items()}
+        dt = np.diff(table["time_s"]) if n > 1 else np.array([])
+        jerk = np.zeros(n)
+        if n > 1:
+            jerk[1:] = np.diff(table["ax_mps2"]) / dt
+        table["jerk_mps3"] = jerk
+        table["lane_index"] = table["lane_index"].astype(int)
+        table["mode"] = self.mode[:n]
+        table["mpc_status"] = self.mpc_status[:n]
+        return table
+
+    def actors(self) -> dict[str, Any]:
+        """The actors table (column -> values)."""
+        cols = list(zip(*self.actor_rows)) if self.actor_rows else [[] for _ in report.ACTORS_COLUMNS]
+        return dict(zip(report.ACTORS_COLUMNS, cols))
+
+
+def _arrays(obstacles: tuple[Obstacle, ...]) -> tuple[np.ndarray, ...]:
+    """Centre x, y, yaw, length, width, speed of the obstacles as arrays."""
+    if not obstacles:
+        return tuple(np.empty(0) for _ in range(6))
+    a = np.array([(o.x_m, o.y_m, o.yaw_rad, o.length_m, o.width_m, math.hypot(o.vx_mps, o.vy_mps))
+                  for o in obstacles])
+    return tuple(a.T)
+
+
+def run_episode(scenario: Scenario, seed: int, out_dir: Path | None = None, plots: bool = False,
+                profile_s: dict[str, float] | None = None, gui: bool = False) -> dict[str, Any]:
+    """Runs one episode; returns its metrics row (METRICS_COLUMNS). With ``out_dir`` the
+    trajectory, actors and metrics CSVs (and with ``plots`` the figures) are written there.
+    Failures inside the loop (SUMO errors, the ego leaving the road) give status ``error``."""
+    result = simulate(scenario, seed, keep_tables=out_dir is not None, profile_s=profile_s, gui=gui)
+    if out_dir is not None:
+        write_outputs(out_dir, result, plots)
+    return result.row
+
+
+def simulate(scenario: Scenario, seed: int, keep_tables: bool = True,
+             profile_s: dict[str, float] | None = None, gui: bool = False) -> EpisodeResult:
+    """The closed loop; see the module docstring."""
+    wall0 = time.perf_counter()
+    params, dt = scenario.params, scenario.step_s
+    rng = np.random.default_rng(seed)
+    net = load_network()
+    road = net.road
+    vp = params.vehicle
+    centre_ahead_m = vp.a_m + vp.front_overhang_m - 0.5 * vp.length_m  # CG -> footprint centre
+    watch = Stopwatch(profile_s)
+    rec = _Recorder(scenario.n_steps, keep_tables, params.metrics.actors_radius_m)
+    status, error, ssm_ttc = "ok", "", None
+    config = BridgeConfig(step_s=dt, seed=seed, gui=gui, net_file=NET_FILE,
+                          route_files=(VTYPES_FILE,),
+                          lateral_resolution_m=params.sim.lateral_resolution_m,
+                          context_range_m=params.sim.context_range_m)
+    try:
+        with SumoBridge(config) as bridge:
+            ego = _setup(bridge, scenario, rng, road)
+            driver = make_driver(params, scenario.planner_kind, road, dt, watch)
+            perception = Perception(params.perception, dt, rng)
+            desired = scenario.ego.speed_kmh / 3.6
+            for k in range(scenario.n_steps):
+                t = k * dt
+                watch.start()
+                truth = bridge.obstacles()
+                watch.lap("sense")
+                xs, ys, yaws, lens, wids, speeds = _arrays(truth)
+                c, s = math.cos(ego.yaw_rad), math.sin(ego.yaw_rad)
+                ego_box = (ego.x_m + centre_ahead_m * c, ego.y_m + centre_ahead_m * s,
+                           ego.yaw_rad, vp.length_m, vp.width_m)
+                others = (xs, ys, yaws, lens, wids)
+                hit = bool(footprint.overlaps(ego_box, others).any()) if len(xs) else False
+                gaps = footprint.distance(ego_box, others) if len(xs) else np.array([np.inf])
+                lead_gap, lead_speed = metrics.leader(*ego_box, xs, ys, yaws, lens, wids, speeds)
+                rec.safety["min_gap_m"][k] = float(gaps.min())
+                rec.safety["leader_gap_m"][k] = lead_gap
+                rec.safety["leader_speed_mps"][k] = lead_speed
+                rec.safety["n_vehicles"][k] = bridge.vehicle_count()
+                rec.collided[k] = hit
+                watch.lap("safety")
+                snap = Snapshot(time_s=t, ego=ego, obstacles=perception.perceive(truth), road=road,
+                                desired_speed_mps=desired, home_lane=scenario.ego.lane)
+                decision = driver.decide(snap)
+                rec.add(t, ego, decision, road.lane_of(ego.y_m))
+                rec.add_actors(t, ego, bridge.vehicles() if keep_tables else [])
+                watch.lap("record")
+                if hit:
+                    status = "collision"
+                    break
+                if not road.y_right_m <= ego.y_m <= road.y_left_m:
+                    raise EgoLeftRoad(f"ego left the road at t = {t:.2f} s (y = {ego.y_m:.2f} m)")
+                ego = driver.advance(ego, decision, bridge)
+            ssm_ttc = bridge.ssm_min_ttc_s()
+    except (SumoError, EgoLeftRoad) as err:
+        status, error = "error", str(err)
+    return _result(scenario, seed, rec, status, error, ssm_ttc, dt, net.length_m, road.n_lanes,
+                   time.perf_counter() - wall0, keep_tables)
+
+
+def _setup(bridge: SumoBridge, scenario: Scenario, rng: np.random.Generator, road) -> EgoState:
+    """Places the actors, the ego and the background traffic; one SUMO step inserts them all.
+    Returns the ego's state at t = 0 (after that insertion step)."""
+    spec = scenario.ego
+    placed = resolve_actors(scenario, rng)
+    occupied = [(spec.start_m, 0.5 * 4.5)]
+    for a in placed:
+        x = spec.start_m + a.offset_m
+        bridge.add_vehicle(a.spec.id, a.spec.lane, x, a.speed_mps, a.spec.vtype,
+                           constant=a.spec.behavior == "constant", length_m=a.spec.length_m,
+                           width_m=a.spec.width_m, decel_mps2=a.spec.decel_mps2,
+                           mass_kg=a.spec.mass_kg)
+        occupied.append((x, 0.5 * a.spec.length_m))
+    bridge.add_ego(EGO_ID, spec.lane, spec.start_m, spec.speed_kmh / 3.6,
+                   driven_by_sumo=scenario.planner_kind == "sumo")
+    traffic = scenario.traffic
+    if traffic.flow_vph_per_lane > 0:
+        bridge.add_background_traffic(traffic.flow_vph_per_lane, traffic.speed_kmh / 3.6,
+                                      traffic.speed_std_kmh / 3.6, rng, scenario.duration_s,
+                                      occupied, traffic.clear_m)
+    bridge.step()
+    for a in placed:
+        if not bridge.actor_present(a.spec.id):
+            raise SumoError(f"actor {a.spec.id!r} was not inserted at t = 0")
+    sumo_ego = bridge.ego_state_from_sumo()
+    if scenario.planner_kind == "sumo":
+        return sumo_ego
+    return EgoState(x_m=sumo_ego.x_m, y_m=road.lane_centre_m(spec.lane), yaw_rad=0.0,
+                    vx_mps=spec.speed_kmh / 3.6)
+
+
+def _result(scenario: Scenario, seed: int, rec: _Recorder, status: str, error: str,
+            ssm_ttc: float | None, dt: float, road_length_m: float, n_lanes: int, wall_s: float,
+            keep_tables: bool) -> EpisodeResult:
+    """The metrics row (and tables) of a finished loop."""
+    vp = scenario.params.vehicle
+    if status == "error":
+        row = metrics.error_row(scenario.name, scenario.planner_kind, seed, error)
+    else:
+        traj = rec.trajectory()
+        n = rec.n
+        track = metrics.EgoTrack(
+            time_s=traj["time_s"], x_m=traj["x_m"], y_m=traj["y_m"],
+            yaw_rad=np.radians(traj["yaw_deg"]), speed_mps=traj["speed_mps"],
+            ay_mps2=traj["ay_mps2"], steer_rad=np.radians(traj["steer_deg"]),
+            sideslip_rad=np.radians(traj["sideslip_deg"]), jerk_mps3=traj["jerk_mps3"],
+            lane_index=traj["lane_index"], min_gap_m=rec.safety["min_gap_m"][:n],
+            collided=rec.collided[:n], leader_gap_m=rec.safety["leader_gap_m"][:n],
+            leader_speed_mps=rec.safety["leader_speed_mps"][:n],
+            n_vehicles=rec.safety["n_vehicles"][:n], ssm_min_ttc_s=ssm_ttc)
+        row = {"scenario": scenario.name, "planner": scenario.planner_kind, "seed": seed,
+               "status": status, "error": ""}
+        row.update(metrics.episode_metrics(track, dt, scenario.params.metrics.ttc_threshold_s,
+                                           road_length_m, n_lanes))
+    row.update(ego_length_m=vp.length_m, ego_width_m=vp.width_m, sim_time_s=rec.n * dt,
+               wall_time_s=wall_s)
+    if not keep_tables:
+        return EpisodeResult(row=row)
+    return EpisodeResult(row=row, trajectory=rec.trajectory(), actors=rec.actors())
+
+
+def write_outputs(out_dir: Path, result: EpisodeResult, plots: bool) -> list[Path]:
+    """trajectory.csv, actors.csv, metrics.csv (each written atomically) and the figures."""
+    out_dir.mkdir(parents=True, exist_ok=True)
+    written = [out_dir / "trajectory.csv", out_dir / "actors.csv", out_dir / "metrics.csv"]
+    report.write_csv(written[0], report.TRAJECTORY_COLUMNS, result.trajectory)
+    report.write_csv(written[1], report.ACTORS_COLUMNS, result.actors)
+    report.write_csv(written[2], metrics.METRICS_COLUMNS, [result.row])
+    if plots and result.trajectory and len(result.trajectory["time_s"]):
+        from sumo_apf import plots as figures
+        written += figures.plot_episode(out_dir, result.trajectory, result.actors)
+    return written

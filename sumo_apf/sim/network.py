@@ -1,0 +1,38 @@
+"""The two-lane road network: where its files are and the Road the planner sees."""
+from __future__ import annotations
+
+import functools
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass
+from pathlib import Path
+
+from sumo_apf.snapshot import Road
+
+ROOT = Path(__file__).resolve().parents[2]
+NET_FILE = ROOT / "networks" / "two_lane.net.xml"
+VTYPES_FILE = ROOT / "routes" / "vtypes.rou.xml"
+
+
+@dataclass(frozen=True)
+class Network:
+    """Facts of the straight road read from the .net.xml: one edge, lanes along +X."""
+    edge_id: str
+    length_m: float
+    road: Road
+    speed_limit_mps: float
+
+
+@functools.lru_cache(maxsize=4)
+def load_network(net_file: Path = NET_FILE) -> Network:
+    """Reads the edge's lanes (ids, shapes, widths) from a straight single-edge network."""
+    root = ET.parse(net_file).getroot()
+    edge = next(e for e in root.iter("edge") if e.get("function") != "internal")
+    lanes = sorted(edge.iter("lane"), key=lambda ln: int(ln.get("index")))
+    widths = {float(ln.get("width", "3.2")) for ln in lanes}
+    if len(widths) != 1:
+        raise ValueError(f"{net_file}: lanes of unequal width {sorted(widths)}")
+    width = widths.pop()
+    right_centre_y = float(lanes[0].get("shape").split()[0].split(",")[1])
+    road = Road(y_right_m=right_centre_y - 0.5 * width, lane_width_m=width, n_lanes=len(lanes))
+    return Network(edge_id=edge.get("id"), length_m=float(lanes[0].get("length")), road=road,
+                   speed_limit_mps=float(lanes[0].get("speed")))

@@ -1,0 +1,316 @@
+"""Scenario files (TOML, see CONTRACT.md) -> a validated, frozen Scenario.
+
+Every key is checked: an unknown key, a wrong type or an impossible value raises InputError with
+one line naming the file and the key. Overrides use the same dotted keys as sweep axes and
+``--set``: scenario keys (``ego.speed_kmh``, ``traffic.flow_vph_per_lane``, ``planner.kind``,
+``duration_s``, ``actors.OB.speed_kmh``) and parameter keys (``apf.k_rp``: see params.py).
+
+Beyond CONTRACT.md: an actor's ``offset_m`` / ``speed_kmh`` may be a range ``[lo, hi]``, drawn
+uniformly from the episode's seed (the randomized experiments), and ``vtype`` picks the SUMO
+vehicle type ("car" or "truck").
+"""
+from __future__ import annotations
+
+import copy
+import math
+import tomllib
+from dataclasses import dataclass, replace
+from pathlib import Path
+from typing import Any, Mapping
+
+import numpy as np
+
+from sumo_apf.errors import InputError
+from sumo_apf.params import ParamError, Params, build_params, is_param_key, known_keys
+from sumo_apf.sim.network import load_network
+
+PLANNERS = ("improved_apf", "classic_apf", "sumo")
+BEHAVIORS = ("constant", "sumo")
+VTYPES = {"car": {"length_m": 4.5, "width_m": 1.8, "mass_kg": 1270.0, "decel_mps2": 5.47},
+          "truck": {"length_m": 12.0, "width_m": 2.5, "mass_kg": 12000.0, "decel_mps2": 4.0}}
+
+_TOP = {"name": str, "duration_s": float, "step_s": float, "ego": dict, "actors": list,
+        "traffic": dict, "planner": dict, "params": dict}
+_EGO = {"lane": int, "speed_kmh": float, "start_m": float}
+_ACTOR = {"id": str, "lane": int, "offset_m": "range", "speed_kmh": "range", "behavior": str,
+          "vtype": str, "length_m": float, "width_m": float, "mass_kg": float, "decel_mps2": float}
+_TRAFFIC = {"flow_vph_per_lane": float, "speed_kmh": float, "speed_std_kmh": float,
+            "clear_m": float}
+_PLANNER = {"kind": str}
+
+
+@dataclass(frozen=True)
+class EgoSpec:
+    """The ego at t = 0: lane, initial = desired speed, position of its centre along the road."""
+    lane: int
+    speed_kmh: float
+    start_m: float
+
+
+@dataclass(frozen=True)
+class ActorSpec:
+    """A scenario vehicle placed relative to the ego; offset/speed are (lo, hi) ranges (lo == hi
+    for a fixed value) resolved per seed by :func:`resolve_actors`."""
+    id: str
+    lane: int
+    offset_m: tuple[float, float]
+    speed_kmh: tuple[float, float]
+    behavior: str
+    vtype: str
+    length_m: float
+    width_m: float
+    mass_kg: float
+    decel_mps2: float
+
+
+@dataclass(frozen=True)
+class TrafficSpec:
+    """Random background traffic on every lane (0 veh/h: none)."""
+    flow_vph_per_lane: float = 0.0
+    speed_kmh: float = 100.0
+    speed_std_kmh: float = 10.0
+    clear_m: float = 30.0
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A validated scenario file with its overrides applied."""
+    name: str
+    path: Path
+    duration_s: float
+    step_s: float
+    ego: EgoSpec
+    actors: tuple[ActorSpec, ...]
+    traffic: TrafficSpec
+    planner_kind: str
+    params: Params
+
+    @property
+    def n_steps(self) -> int:
+        """Control periods in the episode."""
+        return int(round(self.duration_s / self.step_s))
+
+
+def _check_type(where: str, value: Any, want: Any) -> Any:
+    """The value as `want` (int, float, str, dict, list or 'range'), or InputError."""
+    if want == "range":
+        if isinstance(value, list) and len(value) == 2:
+            lo, hi = (_check_type(where, v, float) for v in value)
+            if lo > hi:
+                raise InputError(f"{where}: range [{lo}, {hi}] has lo > hi")
+            return (lo, hi)
+        v = _check_type(where, value, float)
+        return (v, v)
+    if want is float:
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise InputError(f"{where}: expected a number, got {value!r}")
+        if not math.isfinite(value):
+            raise InputError(f"{where}: must be finite, got {value!r}")
+        return float(value)
+    if want is int:
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise InputError(f"{where}: expected an integer, got {value!r}")
+        return value
+    if not isinstance(value, want):
+        raise InputError(f"{where}: expected {want.__name__}, got {value!r}")
+    return value
+
+
+def _table(src: str, prefix: str, raw: Any, schema: Mapping[str, Any]) -> dict[str, Any]:
+    """Type-checks one TOML table against its schema; unknown keys are errors."""
+    if not isinstance(raw, dict):
+        raise InputError(f"{src}: {prefix.rstrip('.')}: expected a table, got {raw!r}")
+    out = {}
+    for key, value in raw.items():
+        if key not in schema:
+            raise InputError(f"{src}: {prefix}{key}: unknown key (known: {', '.join(schema)})")
+        out[key] = _check_type(f"{src}: {prefix}{key}", value, schema[key])
+    return out
+
+
+def _positive(src: str, key: str, value: float, allow_zero: bool = False) -> None:
+    if value < 0 or (value == 0 and not allow_zero):
+        raise InputError(f"{src}: {key}: must be {'>= 0' if allow_zero else '> 0'}, got {value}")
+
+
+def is_valid_key(key: str) -> bool:
+    """Whether a dotted key names a scenario field or a parameter (for sweep axes)."""
+    head, _, rest = key.partition(".")
+    if is_param_key(key):
+        return key in known_keys()
+    if not rest:
+        return head in ("name", "duration_s", "step_s")
+    if head == "actors":
+        return rest.count(".") == 1 and rest.split(".")[1] in _ACTOR
+    schema = {"ego": _EGO, "traffic": _TRAFFIC, "planner": _PLANNER}.get(head)
+    return schema is not None and rest in schema
+
+
+def apply_overrides(raw: dict[str, Any], overrides: Mapping[str, Any], src: str) -> dict[str, Any]:
+    """A copy of the raw TOML dict with dotted-key overrides applied (parameters go to [params])."""
+    raw = copy.deepcopy(raw)
+    for key, value in overrides.items():
+        head, _, rest = key.partition(".")
+        if is_param_key(key):
+            raw.setdefault("params", {})[key] = value
+        elif not rest:
+            raw[head] = value
+        elif head == "actors":
+            actor_id, _, field = rest.partition(".")
+            match = [a for a in raw.get("actors", []) if isinstance(a, dict) and a.get("id") == actor_id]
+            if not match or not field:
+                raise InputError(f"{src}: {key}: no actor with id {actor_id!r}")
+            match[0][field] = value
+        else:
+            raw.setdefault(head, {})
+            if not isinstance(raw[head], dict):
+                raise InputError(f"{src}: {head}: expected a table")
+            raw[head][rest] = value
+    return raw
+
+
+def load_scenario(path: Path | str, overrides: Mapping[str, Any] | None = None) -> Scenario:
+    """Reads, overrides and validates a scenario file; InputError on any bad input."""
+    path = Path(path)
+    src = str(path)
+    try:
+        raw = tomllib.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise InputError(f"{src}: no such scenario file") from None
+    except (OSError, UnicodeDecodeError) as err:
+        raise InputError(f"{src}: cannot read: {err}") from None
+    except tomllib.TOMLDecodeError as err:
+        raise InputError(f"{src}: not valid TOML: {err}") from None
+    return parse_scenario(apply_overrides(raw, overrides or {}, src), path)
+
+
+def parse_scenario(raw: dict[str, Any], path: Path) -> Scenario:
+    """Validates a raw scenario dict (as read from TOML)."""
+    src = str(path)
+    top = _table(src, "", raw, _TOP)
+    for key in ("name", "duration_s", "step_s", "ego"):
+        if key not in top:
+            raise InputError(f"{src}: {key}: missing")
+    _positive(src, "duration_s", top["duration_s"])
+    _positive(src, "step_s", top["step_s"])
+    if top["step_s"] > top["duration_s"]:
+        raise InputError(f"{src}: step_s: {top['step_s']} is longer than duration_s")
+    net = load_network()
+    n_lanes = net.road.n_lanes
+
+    ego_raw = _table(src, "ego.", top["ego"], _EGO)
+    for key in _EGO:
+        if key not in ego_raw:
+            raise InputError(f"{src}: ego.{key}: missing")
+    ego = EgoSpec(**ego_raw)
+    _check_lane(src, "ego.lane", ego.lane, n_lanes)
+    _positive(src, "ego.speed_kmh", ego.speed_kmh, allow_zero=True)
+
+    actors = tuple(_actor(src, i, a, n_lanes) for i, a in enumerate(top.get("actors", [])))
+    _check_ids(src, actors)
+    _check_placement(src, ego, actors, net.length_m)
+
+    traffic = TrafficSpec(**_table(src, "traffic.", top.get("traffic", {}), _TRAFFIC))
+    for key in ("flow_vph_per_lane", "speed_kmh", "speed_std_kmh", "clear_m"):
+        _positive(src, f"traffic.{key}", getattr(traffic, key), allow_zero=key != "speed_kmh")
+    if traffic.flow_vph_per_lane > 3600:
+        raise InputError(f"{src}: traffic.flow_vph_per_lane: {traffic.flow_vph_per_lane} exceeds "
+                         "3600 veh/h/lane")
+
+    planner = _table(src, "planner.", top.get("planner", {}), _PLANNER)
+    kind = planner.get("kind", "improved_apf")
+    if kind not in PLANNERS:
+        raise InputError(f"{src}: planner.kind: {kind!r} is not one of {', '.join(PLANNERS)}")
+
+    try:
+        params = build_params(top.get("params", {}))
+    except ParamError as err:
+        raise InputError(f"{src}: {err}") from None
+    if params.mpc.n_p * top["step_s"] > top["duration_s"] + 60.0:
+        raise InputError(f"{src}: mpc.n_p: horizon longer than the episode")
+    return Scenario(name=top["name"], path=path, duration_s=top["duration_s"],
+                    step_s=top["step_s"], ego=ego, actors=actors, traffic=traffic,
+                    planner_kind=kind, params=params)
+
+
+def _check_lane(src: str, key: str, lane: int, n_lanes: int) -> None:
+    if not 0 <= lane < n_lanes:
+        raise InputError(f"{src}: {key}: lane {lane} does not exist (the network has lanes "
+                         f"0..{n_lanes - 1})")
+
+
+def _actor(src: str, i: int, raw: Any, n_lanes: int) -> ActorSpec:
+    where = f"actors[{i}]."
+    a = _table(src, where, raw, _ACTOR)
+    for key in ("id", "lane", "offset_m", "speed_kmh"):
+        if key not in a:
+            raise InputError(f"{src}: {where}{key}: missing")
+    where = f"actors.{a['id']}."
+    behavior = a.get("behavior", "constant")
+    if behavior not in BEHAVIORS:
+        raise InputError(f"{src}: {where}behavior: {behavior!r} is not one of {', '.join(BEHAVIORS)}")
+    vtype = a.get("vtype", "car")
+    if vtype not in VTYPES:
+        raise InputError(f"{src}: {where}vtype: {vtype!r} is not one of {', '.join(VTYPES)}")
+    _check_lane(src, f"{where}lane", a["lane"], n_lanes)
+    if a["speed_kmh"][0] < 0:
+        raise InputError(f"{src}: {where}speed_kmh: must be >= 0, got {a['speed_kmh'][0]}")
+    sizes = {k: a.get(k, VTYPES[vtype][k]) for k in ("length_m", "width_m", "mass_kg", "decel_mps2")}
+    for key, value in sizes.items():
+        _positive(src, where + key, value)
+    if sizes["width_m"] > 3.75:
+        raise InputError(f"{src}: {where}width_m: {sizes['width_m']} is wider than a lane")
+    return ActorSpec(id=a["id"], lane=a["lane"], offset_m=a["offset_m"], speed_kmh=a["speed_kmh"],
+                     behavior=behavior, vtype=vtype, **sizes)
+
+
+def _check_ids(src: str, actors: tuple[ActorSpec, ...]) -> None:
+    seen = set()
+    for a in actors:
+        if a.id in seen or a.id == "ego" or not a.id.strip():
+            raise InputError(f"{src}: actors.{a.id}.id: duplicate or reserved id {a.id!r}")
+        seen.add(a.id)
+
+
+def _check_placement(src: str, ego: EgoSpec, actors: tuple[ActorSpec, ...],
+                     road_length_m: float) -> None:
+    """Every vehicle on the road at t = 0 and no two overlapping (for any draw of the ranges)."""
+    ego_len = Params().vehicle.length_m
+    spans = [("ego", ego.lane, ego.start_m, ego.start_m, ego_len)]
+    spans += [(a.id, a.lane, ego.start_m + a.offset_m[0], ego.start_m + a.offset_m[1], a.length_m)
+              for a in actors]
+    for vid, _, lo, hi, length in spans:
+        if lo - 0.5 * length < 0 or hi + 0.5 * length > road_length_m:
+            raise InputError(f"{src}: {'ego.start_m' if vid == 'ego' else f'actors.{vid}.offset_m'}: "
+                             f"vehicle {vid!r} is off the {road_length_m:.0f} m road at t = 0")
+    for i, (id1, lane1, lo1, hi1, len1) in enumerate(spans):
+        for id2, lane2, lo2, hi2, len2 in spans[i + 1:]:
+            reach = 0.5 * (len1 + len2)
+            if lane1 == lane2 and lo1 - reach < hi2 and lo2 - reach < hi1:
+                key = f"actors.{id2}.offset_m"
+                raise InputError(f"{src}: {key}: {id2!r} overlaps {id1!r} at t = 0 in lane {lane1}")
+
+
+@dataclass(frozen=True)
+class PlacedActor:
+    """An actor with its offset and speed drawn for one seed."""
+    spec: ActorSpec
+    offset_m: float
+    speed_mps: float
+
+
+def resolve_actors(scenario: Scenario, rng: np.random.Generator) -> tuple[PlacedActor, ...]:
+    """Draws every ranged offset/speed uniformly from the episode's generator (fixed values stay)."""
+    placed = []
+    for a in scenario.actors:
+        offset = float(rng.uniform(*a.offset_m)) if a.offset_m[0] < a.offset_m[1] else a.offset_m[0]
+        speed = float(rng.uniform(*a.speed_kmh)) if a.speed_kmh[0] < a.speed_kmh[1] else a.speed_kmh[0]
+        placed.append(PlacedActor(spec=a, offset_m=offset, speed_mps=speed / 3.6))
+    return tuple(placed)
+
+
+def with_planner(scenario: Scenario, kind: str) -> Scenario:
+    """The same scenario with another planner (e.g. the bench's bare-SUMO run)."""
+    if kind not in PLANNERS:
+        raise InputError(f"planner.kind: {kind!r} is not one of {', '.join(PLANNERS)}")
+    return replace(scenario, planner_kind=kind)
