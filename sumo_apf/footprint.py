@@ -1,15 +1,16 @@
 """Vehicle footprints as oriented rectangles: corners, overlap and distance, one against many.
 
-A footprint is a :class:`Rect` (centre, mathematical heading, length along the heading, width);
-its fields are floats for the ego and equal-shaped arrays for the others. Both tests work in the
-first rectangle's body frame, where it is the axis-aligned box [-l/2, l/2] x [-w/2, w/2]:
+A footprint is a :class:`Rect` or any 5-tuple in its order (centre x, y, mathematical heading,
+length along the heading, width); its fields are floats for the ego and equal-shaped arrays for
+the others. Both tests take the
+others' corners into the ego's body frame and the ego's corners into each other's, where the
+rectangle tested against is the axis-aligned box [-l/2, l/2] x [-w/2, w/2]:
 
-- overlap: the separating axis theorem for oriented boxes (Gottschalk, Lin & Manocha, "OBBTree",
-  SIGGRAPH 1996; Ericson, *Real-Time Collision Detection*, 2005, sec. 4.4.1): two rectangles are
-  disjoint iff their projections on one of the four edge normals are disjoint.
+- overlap: the separating axis theorem (Gottschalk, Lin & Manocha, "OBBTree", SIGGRAPH 1996;
+  Ericson, *Real-Time Collision Detection*, 2005, ch. 4.4): two rectangles are disjoint iff their
+  projections on one of the four edge normals (the axes of the two frames) are disjoint.
 - distance: two disjoint convex polygons are closest between a vertex of one and the boundary of
-  the other, so it is the smallest point-to-box distance over the eight vertices, each taken in
-  the other rectangle's frame (Ericson, sec. 5.1.3).
+  the other, so it is the smallest point-to-box distance over the eight corners (Ericson, ch. 5.1).
 
 Touching rectangles count as overlapping (closed sets): ``distance == 0`` exactly where
 ``overlaps`` is true.
@@ -62,61 +63,50 @@ def half_extents(yaw_rad, length_m, width_m) -> tuple[np.ndarray, np.ndarray]:
     return c * hl + s * hw, s * hl + c * hw
 
 
-class _Relative(NamedTuple):
-    """The others as seen from ``a``'s body frame."""
-    cx: np.ndarray      # b's centre in a's frame
-    cy: np.ndarray
-    c: np.ndarray       # cos / sin of b's heading relative to a's
-    s: np.ndarray
-    hl_a: float
-    hw_a: float
-    hl_b: np.ndarray
-    hw_b: np.ndarray
+def _corners_in_frames(a: tuple, b: tuple) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """b's corners in a's body frame and a's corners in each b's body frame, as coordinates
+    X, Y of shape (4 corners, 2 sets, ...), and the half sizes (2, ...) of the box each set is
+    tested against (a's, then b's)."""
+    a_x, a_y, a_yaw, a_length, a_width = a
+    b_x, b_y, b_yaw, b_length, b_width = b
+    ca, sa = math.cos(a_yaw), math.sin(a_yaw)
+    dx = np.asarray(b_x, dtype=float) - a_x
+    dy = np.asarray(b_y, dtype=float) - a_y
+    rel = np.asarray(b_yaw, dtype=float) - a_yaw
+    cx = ca * dx + sa * dy                                # b's centre in a's frame
+    cy = ca * dy - sa * dx
+    c, s = np.cos(rel), np.sin(rel)                       # b's heading in a's frame
+    m = np.empty((12,) + cx.shape)
+    m[0], m[1] = cx, -(cx * c + cy * s)                   # centre x; a's centre in b's frame is
+    m[2], m[3] = cy, cx * s - cy * c                      # -(cx, cy) rotated by minus the heading
+    m[4], m[5] = s, -s                                    # sine of the set's heading in the frame
+    m[6], m[7], m[8] = b_length, a_length, b_length      # lengths: points m[6:8], box m[7:9]
+    m[9], m[10], m[11] = b_width, a_width, b_width        # widths: points m[9:11], box m[10:12]
+    m[6:] *= 0.5
+    centre_x, centre_y, sin, hl, hw = m[0:2], m[2:4], m[4:6], m[6:8], m[9:11]
+    lx = hl * _UNIT_X.reshape((4,) + (1,) * hl.ndim)
+    ly = hw * _UNIT_Y.reshape((4,) + (1,) * hw.ndim)
+    return centre_x + c * lx - sin * ly, centre_y + sin * lx + c * ly, m[7:9], m[10:12]
 
 
-def _relative(a: Rect, b: Rect) -> _Relative:
-    ca, sa = math.cos(a.yaw_rad), math.sin(a.yaw_rad)
-    dx = np.asarray(b.x_m, dtype=float) - a.x_m
-    dy = np.asarray(b.y_m, dtype=float) - a.y_m
-    rel = np.asarray(b.yaw_rad, dtype=float) - a.yaw_rad
-    return _Relative(ca * dx + sa * dy, ca * dy - sa * dx, np.cos(rel), np.sin(rel),
-                     0.5 * a.length_m, 0.5 * a.width_m,
-                     0.5 * np.asarray(b.length_m, dtype=float), 0.5 * np.asarray(b.width_m, dtype=float))
+def _overlaps(x: np.ndarray, y: np.ndarray, box_x: np.ndarray, box_y: np.ndarray) -> np.ndarray:
+    """Separating axis test on the four edge normals: each point set against its box's axes."""
+    sep = ((x.min(axis=0) > box_x) | (x.max(axis=0) < -box_x)
+           | (y.min(axis=0) > box_y) | (y.max(axis=0) < -box_y))
+    return ~(sep[0] | sep[1])
 
 
-def _overlaps(r: _Relative) -> np.ndarray:
-    ac, as_ = np.abs(r.c), np.abs(r.s)
-    sep = np.abs(r.cx) > r.hl_a + ac * r.hl_b + as_ * r.hw_b                 # a's x axis
-    sep |= np.abs(r.cy) > r.hw_a + as_ * r.hl_b + ac * r.hw_b                # a's y axis
-    sep |= np.abs(r.cx * r.c + r.cy * r.s) > r.hl_b + ac * r.hl_a + as_ * r.hw_a   # b's x axis
-    sep |= np.abs(r.cy * r.c - r.cx * r.s) > r.hw_b + as_ * r.hl_a + ac * r.hw_a   # b's y axis
-    return ~sep
-
-
-def _vertices_to_box(cx, cy, c, s, hl_p, hw_p, hl_box, hw_box) -> np.ndarray:
-    """Smallest distance from the 4 corners of rectangles p (centre (cx, cy), heading (c, s) and
-    half sizes hl_p, hw_p in the box's frame) to the box [-hl_box, hl_box] x [-hw_box, hw_box]."""
-    lx = np.multiply.outer(hl_p, _UNIT_X)
-    ly = np.multiply.outer(hw_p, _UNIT_Y)
-    c, s = c[..., None], s[..., None]
-    ox = np.maximum(np.abs(cx[..., None] + c * lx - s * ly) - np.asarray(hl_box)[..., None], 0.0)
-    oy = np.maximum(np.abs(cy[..., None] + s * lx + c * ly) - np.asarray(hw_box)[..., None], 0.0)
-    return np.sqrt((ox * ox + oy * oy).min(axis=-1))
-
-
-def overlaps(a: Rect, b: Rect) -> np.ndarray:
+def overlaps(a: Rect | tuple, b: Rect | tuple) -> np.ndarray:
     """Whether the rectangle ``a`` (float fields) overlaps or touches each rectangle of ``b``."""
-    return _overlaps(_relative(a, b))
+    return _overlaps(*_corners_in_frames(a, b))
 
 
-def distance(a: Rect, b: Rect) -> np.ndarray:
+def distance(a: Rect | tuple, b: Rect | tuple) -> np.ndarray:
     """Smallest distance (m) between rectangle ``a`` (float fields) and each rectangle of ``b``;
-    0 where they touch or overlap."""
-    r = _relative(a, b)
-    d_b = _vertices_to_box(r.cx, r.cy, r.c, r.s, r.hl_b, r.hw_b, r.hl_a, r.hw_a)
-    # a's centre and heading in b's frame: rotate -(cx, cy) by minus the relative heading
-    ax = -(r.cx * r.c + r.cy * r.s)
-    ay = r.cx * r.s - r.cy * r.c
-    d_a = _vertices_to_box(ax, ay, r.c, -r.s, np.full_like(r.hl_b, r.hl_a),
-                           np.full_like(r.hw_b, r.hw_a), r.hl_b, r.hw_b)
-    return np.where(_overlaps(r), 0.0, np.minimum(d_a, d_b))
+    0 exactly where they touch or overlap (so ``distance(a, b) == 0`` is :func:`overlaps`)."""
+    x, y, box_x, box_y = _corners_in_frames(a, b)
+    # point-to-box distance of every corner: the excess of |coordinate| over the box half size
+    ex = np.maximum(np.abs(x) - box_x, 0.0)
+    ey = np.maximum(np.abs(y) - box_y, 0.0)
+    d2 = (ex * ex + ey * ey).min(axis=0)
+    return np.where(_overlaps(x, y, box_x, box_y), 0.0, np.sqrt(np.minimum(d2[0], d2[1])))

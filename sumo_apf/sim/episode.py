@@ -19,7 +19,7 @@ import numpy as np
 from sumo_apf import footprint, metrics, report
 from sumo_apf.sim.bridge import BridgeConfig, SumoBridge, SumoError
 from sumo_apf.sim.drivers import Decision, make_driver
-from sumo_apf.sim.network import NET_FILE, VTYPES_FILE, load_network
+from sumo_apf.sim.network import load_network
 from sumo_apf.sim.perception import Perception
 from sumo_apf.sim.scenario import Scenario, resolve_actors
 from sumo_apf.sim.stopwatch import Stopwatch
@@ -50,8 +50,8 @@ class _Recorder:
                      if c not in ("mode", "mpc_status")}
         self.mode: list[str] = []
         self.mpc_status: list[str] = []
-        self.safety = {k: np.full(n_steps, np.nan) for k in
-                       ("min_gap_m", "leader_gap_m", "leader_speed_mps", "n_vehicles")}
+        self.safety = {"leader_speed_mps": np.full(n_steps, np.nan),
+                       "n_vehicles": np.full(n_steps, np.nan)}
         self.collided = np.zeros(n_steps, dtype=bool)
         self.keep_actors = keep_actors
         self.actors_radius_m = actors_radius_m
@@ -140,10 +140,7 @@ def simulate(scenario: Scenario, seed: int, keep_tables: bool = True,
     watch = Stopwatch(profile_s)
     rec = _Recorder(scenario.n_steps, keep_tables, params.metrics.actors_radius_m)
     status, error, ssm_ttc = "ok", "", None
-    config = BridgeConfig(step_s=dt, seed=seed, gui=gui, net_file=NET_FILE,
-                          route_files=(VTYPES_FILE,),
-                          lateral_resolution_m=params.sim.lateral_resolution_m,
-                          context_range_m=params.sim.context_range_m)
+    config = BridgeConfig.from_params(params, dt, seed, gui=gui)
     try:
         with SumoBridge(config) as bridge:
             ego = _setup(bridge, scenario, rng, road)
@@ -160,11 +157,11 @@ def simulate(scenario: Scenario, seed: int, keep_tables: bool = True,
                 ego_box = (ego.x_m + centre_ahead_m * c, ego.y_m + centre_ahead_m * s,
                            ego.yaw_rad, vp.length_m, vp.width_m)
                 others = (xs, ys, yaws, lens, wids)
-                hit = bool(footprint.overlaps(ego_box, others).any()) if len(xs) else False
-                gaps = footprint.distance(ego_box, others) if len(xs) else np.array([np.inf])
+                min_gap = float(footprint.distance(ego_box, others).min()) if len(xs) else math.inf
+                hit = min_gap == 0.0  # distance is 0 exactly where the footprints overlap
                 lead_gap, lead_speed = metrics.leader(*ego_box, xs, ys, yaws, lens, wids, speeds)
-                rec.safety["min_gap_m"][k] = float(gaps.min())
-                rec.safety["leader_gap_m"][k] = lead_gap
+                rec.cols["min_gap_m"][k] = min_gap
+                rec.cols["leader_gap_m"][k] = lead_gap
                 rec.safety["leader_speed_mps"][k] = lead_speed
                 rec.safety["n_vehicles"][k] = bridge.vehicle_count()
                 rec.collided[k] = hit
@@ -234,8 +231,8 @@ def _result(scenario: Scenario, seed: int, rec: _Recorder, status: str, error: s
             yaw_rad=np.radians(traj["yaw_deg"]), speed_mps=traj["speed_mps"],
             ay_mps2=traj["ay_mps2"], steer_rad=np.radians(traj["steer_deg"]),
             sideslip_rad=np.radians(traj["sideslip_deg"]), jerk_mps3=traj["jerk_mps3"],
-            lane_index=traj["lane_index"], min_gap_m=rec.safety["min_gap_m"][:n],
-            collided=rec.collided[:n], leader_gap_m=rec.safety["leader_gap_m"][:n],
+            lane_index=traj["lane_index"], min_gap_m=traj["min_gap_m"],
+            collided=rec.collided[:n], leader_gap_m=traj["leader_gap_m"],
             leader_speed_mps=rec.safety["leader_speed_mps"][:n],
             n_vehicles=rec.safety["n_vehicles"][:n], ssm_min_ttc_s=ssm_ttc)
         row = {"scenario": scenario.name, "planner": scenario.planner_kind, "seed": seed,

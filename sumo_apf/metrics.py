@@ -1,0 +1,222 @@
+"""Safety and comfort measures of one episode, as pure functions over the ego's per-step record.
+
+- TTC, TET, TIT: Minderhoud & Bovy, "Extended time-to-collision measures for road traffic safety
+  assessment", Accident Analysis & Prevention 33 (2001) 89-97. TTC = gap / (v_ego - v_leader)
+  while closing, else infinite; TET = sum of dt where 0 < TTC <= TTC*; TIT = sum of
+  (TTC* - TTC) dt there.
+- DRAC (deceleration rate to avoid the crash): Cooper & Ferguson, Traffic Engineering & Control 17
+  (1976) 306-309: (v_ego - v_leader)^2 / (2 gap) while closing.
+- The leader (CONTRACT.md): the nearest vehicle ahead whose footprint overlaps the ego's
+  laterally; gap = bumper-to-bumper distance to it, along the road (X).
+
+Speeds in TTC and DRAC are components along the road (X), as the gap is: the ego's is
+``speed * cos(yaw + sideslip)`` (the direction of its centre-of-gravity velocity), a leader's
+``speed * cos(yaw)`` (a SUMO vehicle moves along its heading). Off a lane change they equal the
+speeds; during one they differ by under 1 %.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields
+
+import numpy as np
+
+from sumo_apf.footprint import half_extents
+
+#: metrics.csv / episodes.csv: the episode measures, in CONTRACT order (keys of episode_metrics)
+EPISODE_METRICS: tuple[str, ...] = (
+    "collision", "min_ttc_s", "tet_s", "tit_s2", "max_drac_mps2", "min_gap_m", "max_abs_ay_mps2",
+    "max_abs_steer_deg", "max_abs_yaw_deg", "max_abs_sideslip_deg", "max_abs_jerk_mps3",
+    "lane_changes", "mean_speed_mps", "density_veh_per_km", "ssm_min_ttc_s")
+_RUN_COLUMNS: tuple[str, ...] = ("ego_length_m", "ego_width_m", "sim_time_s", "wall_time_s")
+#: the exact ordered columns of CONTRACT's metrics.csv (episodes.csv puts axis columns first)
+METRICS_COLUMNS: tuple[str, ...] = (
+    ("scenario", "planner", "seed", "status", "error") + EPISODE_METRICS + _RUN_COLUMNS)
+#: the numeric columns a sweep summary aggregates
+METRIC_NAMES: tuple[str, ...] = EPISODE_METRICS + _RUN_COLUMNS
+
+_ERROR_MAX_CHARS = 300
+
+
+@dataclass
+class EgoTrack:
+    """The ego's record of one episode: equal-length arrays, one entry per control step.
+
+    ``min_gap_m`` is the smallest footprint distance to any vehicle (inf when alone),
+    ``collided`` whether the footprint overlapped any; ``leader_gap_m`` / ``leader_speed_mps``
+    come from :func:`leader` (nan without a leader); ``n_vehicles`` counts every vehicle in the
+    network. ``ssm_min_ttc_s`` is SUMO's SSM device's minimum TTC, or None where it logged none.
+    Sequences are converted to numpy arrays."""
+    time_s: np.ndarray
+    x_m: np.ndarray
+    y_m: np.ndarray
+    yaw_rad: np.ndarray
+    speed_mps: np.ndarray
+    ay_mps2: np.ndarray
+    steer_rad: np.ndarray
+    sideslip_rad: np.ndarray
+    jerk_mps3: np.ndarray
+    lane_index: np.ndarray
+    min_gap_m: np.ndarray
+    collided: np.ndarray
+    leader_gap_m: np.ndarray
+    leader_speed_mps: np.ndarray
+    n_vehicles: np.ndarray
+    ssm_min_ttc_s: float | None = None
+
+    def __post_init__(self) -> None:
+        dtypes = {"lane_index": int, "collided": bool}
+        lengths = set()
+        for f in fields(self):
+            if f.name == "ssm_min_ttc_s":
+                continue
+            value = np.asarray(getattr(self, f.name), dtype=dtypes.get(f.name, float))
+            if value.ndim != 1:
+                raise ValueError(f"EgoTrack.{f.name}: expected one value per step, got shape "
+                                 f"{value.shape}")
+            setattr(self, f.name, value)
+            lengths.add(value.size)
+        if len(lengths) > 1:
+            raise ValueError(f"EgoTrack: arrays of different lengths {sorted(lengths)}")
+
+    def __len__(self) -> int:
+        return self.time_s.size
+
+
+def leader(ego_x_m: float, ego_y_m: float, ego_yaw_rad: float, ego_length_m: float,
+           ego_width_m: float, x_m, y_m, yaw_rad, length_m, width_m,
+           speed_mps) -> tuple[float, float]:
+    """(gap_m, leader_speed_mps) of the nearest vehicle ahead (centre further along X) whose
+    footprint's Y extent overlaps the ego's; gap = the X distance from the ego's front to its
+    rear, 0 when they overlap; the speed is its component along X. (nan, nan) without a leader.
+
+    The ego's footprint by floats (centre, heading, size), the others' by arrays of shape (N,);
+    Y extents are those of the footprints' axis-aligned bounding boxes, so a vehicle straddling
+    two lanes leads in both."""
+    ego_hx, ego_hy = half_extents(ego_yaw_rad, ego_length_m, ego_width_m)
+    x = np.asarray(x_m, dtype=float)
+    yaw = np.asarray(yaw_rad, dtype=float)
+    hx, hy = half_extents(yaw, length_m, width_m)
+    dy = np.asarray(y_m, dtype=float) - ego_y_m
+    candidate = (x > ego_x_m) & (np.abs(dy) < hy + ego_hy)
+    if not candidate.any():
+        return math.nan, math.nan
+    gap = np.maximum((x - hx) - (ego_x_m + ego_hx), 0.0)[candidate]
+    nearest = np.lexsort((x[candidate], gap))[0]       # the smallest gap, then the nearest centre
+    speed = np.asarray(speed_mps, dtype=float)[candidate][nearest]
+    return float(gap[nearest]), float(speed * math.cos(yaw[candidate][nearest]))
+
+
+def _closing_speed(v_ego_mps: np.ndarray, v_leader_mps: np.ndarray) -> np.ndarray:
+    """v_ego - v_leader where closing (> 0), else 0 (also without a leader: nan speeds)."""
+    closing = np.asarray(v_ego_mps, dtype=float) - np.asarray(v_leader_mps, dtype=float)
+    return np.where(closing > 0.0, closing, 0.0)
+
+
+def ttc_series(gap_m, v_ego_mps, v_leader_mps) -> np.ndarray:
+    """TTC = gap / (v_ego - v_leader) while closing, else inf (Minderhoud & Bovy 2001)."""
+    closing = _closing_speed(v_ego_mps, v_leader_mps)
+    gap = np.asarray(gap_m, dtype=float)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(closing > 0.0, gap / closing, math.inf)
+
+
+def drac_series(gap_m, v_ego_mps, v_leader_mps) -> np.ndarray:
+    """DRAC = (v_ego - v_leader)^2 / (2 gap) while closing, else 0 (no deceleration needed);
+    inf while closing at zero gap."""
+    closing = _closing_speed(v_ego_mps, v_leader_mps)
+    gap = np.asarray(gap_m, dtype=float)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(closing > 0.0, closing * closing / (2.0 * gap), 0.0)
+
+
+def _exposed(ttc_s: np.ndarray, threshold_s: float) -> np.ndarray:
+    ttc = np.asarray(ttc_s, dtype=float)
+    return (ttc > 0.0) & (ttc <= threshold_s)
+
+
+def tet(ttc_s, dt_s: float, threshold_s: float) -> float:
+    """Time exposed TTC (s): sum of dt over the steps with 0 < TTC <= TTC* (Minderhoud & Bovy)."""
+    return float(np.count_nonzero(_exposed(ttc_s, threshold_s)) * dt_s)
+
+
+def tit(ttc_s, dt_s: float, threshold_s: float) -> float:
+    """Time integrated TTC (s^2): sum of (TTC* - TTC) dt over those steps (Minderhoud & Bovy)."""
+    ttc = np.asarray(ttc_s, dtype=float)
+    exposed = _exposed(ttc, threshold_s)
+    return float(np.sum(threshold_s - ttc[exposed]) * dt_s)
+
+
+def density_veh_per_km(n_vehicles, road_length_m: float, n_lanes: int) -> float:
+    """Realised density: the mean number of vehicles on the road per km and per lane."""
+    if road_length_m <= 0.0 or n_lanes < 1:
+        raise ValueError(f"density needs a positive road length and lane count, got "
+                         f"{road_length_m!r} m, {n_lanes!r} lanes")
+    return float(np.mean(n_vehicles)) / (road_length_m / 1000.0) / n_lanes
+
+
+def lane_changes(lane_index) -> int:
+    """How often the lane index changed from one step to the next."""
+    return int(np.count_nonzero(np.diff(np.asarray(lane_index))))
+
+
+def _max_abs(values: np.ndarray) -> float:
+    """max |value| over the steps, ignoring nan (e.g. a jerk undefined at the first step)."""
+    a = np.abs(values[~np.isnan(values)])
+    return float(a.max()) if a.size else math.nan
+
+
+def _wrap_rad(angle_rad: np.ndarray) -> np.ndarray:
+    """Angles in [-pi, pi)."""
+    return (angle_rad + math.pi) % (2.0 * math.pi) - math.pi
+
+
+def episode_metrics(track: EgoTrack, dt_s: float, ttc_threshold_s: float, road_length_m: float,
+                    n_lanes: int) -> dict[str, float | int | None]:
+    """Every measure of :data:`EPISODE_METRICS` for one episode (see the module docstring)."""
+    if len(track) == 0:
+        raise ValueError("episode_metrics: the track has no steps")
+    v_ego = track.speed_mps * np.cos(track.yaw_rad + track.sideslip_rad)
+    ttc = ttc_series(track.leader_gap_m, v_ego, track.leader_speed_mps)
+    drac = drac_series(track.leader_gap_m, v_ego, track.leader_speed_mps)
+    ssm = track.ssm_min_ttc_s
+    return {
+        "collision": int(track.collided.any()),
+        "min_ttc_s": float(ttc.min()),
+        "tet_s": tet(ttc, dt_s, ttc_threshold_s),
+        "tit_s2": tit(ttc, dt_s, ttc_threshold_s),
+        "max_drac_mps2": float(drac.max()),
+        "min_gap_m": float(track.min_gap_m.min()),
+        "max_abs_ay_mps2": _max_abs(track.ay_mps2),
+        "max_abs_steer_deg": math.degrees(_max_abs(track.steer_rad)),
+        "max_abs_yaw_deg": math.degrees(_max_abs(_wrap_rad(track.yaw_rad))),
+        "max_abs_sideslip_deg": math.degrees(_max_abs(track.sideslip_rad)),
+        "max_abs_jerk_mps3": _max_abs(track.jerk_mps3),
+        "lane_changes": lane_changes(track.lane_index),
+        "mean_speed_mps": float(track.speed_mps.mean()),
+        "density_veh_per_km": density_veh_per_km(track.n_vehicles, road_length_m, n_lanes),
+        "ssm_min_ttc_s": None if ssm is None else float(ssm),
+    }
+
+
+def episode_row(scenario: str, planner: str, seed: int, metrics: dict, ego_length_m: float,
+                ego_width_m: float, sim_time_s: float, wall_time_s: float) -> dict:
+    """A metrics.csv row of a finished episode: status "collision" or "ok", no error."""
+    return {"scenario": scenario, "planner": planner, "seed": seed,
+            "status": "collision" if metrics["collision"] else "ok", "error": None,
+            **{k: metrics[k] for k in EPISODE_METRICS},
+            "ego_length_m": ego_length_m, "ego_width_m": ego_width_m,
+            "sim_time_s": sim_time_s, "wall_time_s": wall_time_s}
+
+
+def error_row(scenario: str, planner: str, seed: int, reason: str | BaseException) -> dict:
+    """A metrics.csv row of a failed episode: status "error", the reason on one line (whitespace
+    runs, newlines included, collapsed; at most 300 characters), every measure empty."""
+    if isinstance(reason, BaseException):
+        reason = f"{type(reason).__name__}: {reason}"
+    line = " ".join(str(reason).split())
+    if len(line) > _ERROR_MAX_CHARS:
+        line = line[:_ERROR_MAX_CHARS - 3] + "..."
+    row: dict = dict.fromkeys(METRICS_COLUMNS)
+    row.update(scenario=scenario, planner=planner, seed=seed, status="error", error=line)
+    return row

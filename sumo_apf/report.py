@@ -1,0 +1,192 @@
+"""CSV tables of CONTRACT.md: fixed column order, exact floats, crash-safe writes.
+
+- :func:`write_csv` writes a whole table atomically: a temporary file in the target's directory,
+  fsync, ``os.replace`` (atomic on POSIX and Windows), fsync of the directory; a reader or a crash
+  sees the old file or the new one, never a part.
+- :func:`append_row` streams one row (a sweep's episodes): the whole line goes out in one
+  ``os.write`` and is fsynced, the header first when the file is new, and a torn last line left by
+  an earlier crash (power loss, full disk) is cut off first; :func:`read_rows` ignores a torn last
+  line. One writer per file.
+
+Cells: floats as Python's ``repr`` (shortest text that reads back to the same float: ``0.1``,
+``1e-05``, ``inf``, ``-inf``), nan and None as empty, booleans as 1/0, integers as such, strings
+quoted by the csv module where needed.
+"""
+from __future__ import annotations
+
+import csv
+import io
+import math
+import os
+import tempfile
+from numbers import Integral, Real
+from pathlib import Path
+from typing import Any, Iterable, Mapping, Sequence
+
+import numpy as np
+
+#: trajectory.csv: CONTRACT's columns, in order
+TRAJECTORY_CONTRACT_COLUMNS: tuple[str, ...] = (
+    "time_s", "x_m", "y_m", "yaw_deg", "speed_mps", "vx_mps", "vy_mps", "yaw_rate_dps", "steer_deg",
+    "ax_mps2", "ay_mps2", "sideslip_deg", "jerk_mps3", "lane_index", "ref_x_m", "ref_y_m",
+    "target_speed_mps", "mode")
+#: trajectory.csv: then our extras (solver status and time, the planner's lateral resultant force,
+#: the per-step gaps)
+TRAJECTORY_COLUMNS: tuple[str, ...] = TRAJECTORY_CONTRACT_COLUMNS + (
+    "mpc_status", "mpc_solve_ms", "force_y_n", "min_gap_m", "leader_gap_m")
+#: actors.csv
+ACTORS_COLUMNS: tuple[str, ...] = (
+    "time_s", "id", "x_m", "y_m", "yaw_deg", "speed_mps", "lane_index", "length_m", "width_m")
+
+
+def format_cell(value: Any) -> str:
+    """One cell's text (see the module docstring)."""
+    if value is None:
+        return ""
+    if isinstance(value, (bool, np.bool_)):
+        return "1" if value else "0"
+    if isinstance(value, Integral):
+        return str(int(value))
+    if isinstance(value, Real):
+        v = float(value)
+        return "" if math.isnan(v) else repr(v)
+    return str(value)
+
+
+def _format_column(values: Any) -> list[str]:
+    """A whole column's cells; numeric numpy columns are formatted without per-cell dispatch."""
+    a = np.asarray(values)
+    if a.dtype.kind == "f":
+        return ["" if v != v else repr(v) for v in a.tolist()]
+    if a.dtype.kind in "iu":
+        return [str(v) for v in a.tolist()]
+    if a.dtype.kind == "b":
+        return ["1" if v else "0" for v in a.tolist()]
+    return [format_cell(v) for v in (values.tolist() if hasattr(values, "tolist") else values)]
+
+
+def _table_text(columns: Sequence[str],
+                data: Mapping[str, Any] | Iterable[Mapping[str, Any]]) -> str:
+    """The CSV text (header and rows) of rows (mappings) or of columns (a mapping of arrays, or
+    a pandas DataFrame). Every column must be present; other keys are ignored."""
+    if hasattr(data, "keys"):
+        missing = [c for c in columns if c not in data.keys()]
+        if missing:
+            raise KeyError(f"table lacks the columns {missing}")
+        cells = [_format_column(data[c]) for c in columns]
+        lengths = {len(c) for c in cells}
+        if len(lengths) > 1:
+            raise ValueError(f"columns of different lengths: "
+                             f"{dict(zip(columns, map(len, cells)))}")
+        rows: Iterable[Sequence[str]] = zip(*cells)
+    else:
+        rows = (_row_cells(columns, row) for row in data)
+    buf = io.StringIO()
+    writer = csv.writer(buf, lineterminator="\n")
+    writer.writerow(columns)
+    writer.writerows(rows)
+    return buf.getvalue()
+
+
+def _row_cells(columns: Sequence[str], row: Mapping[str, Any]) -> list[str]:
+    try:
+        return [format_cell(row[c]) for c in columns]
+    except KeyError as exc:
+        raise KeyError(f"row lacks the column {exc.args[0]!r}") from None
+
+
+def _fsync_dir(directory: Path) -> None:
+    """Make a rename in ``directory`` durable (where the OS lets a directory be opened)."""
+    try:
+        fd = os.open(directory, os.O_RDONLY)
+    except OSError:
+        return
+    try:
+        os.fsync(fd)
+    except OSError:
+        pass
+    finally:
+        os.close(fd)
+
+
+def write_csv(path: str | os.PathLike, columns: Sequence[str],
+              data: Mapping[str, Any] | Iterable[Mapping[str, Any]]) -> Path:
+    """Write a table atomically in ``columns`` order: ``data`` is rows (mappings) or columns (a
+    mapping of equal-length arrays, or a DataFrame). Creates the parent directory."""
+    path = Path(path)
+    payload = _table_text(columns, data).encode("utf-8")
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "wb") as f:
+            f.write(payload)
+            f.flush()
+            os.fsync(f.fileno())
+        os.chmod(tmp, 0o644)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    _fsync_dir(path.parent)
+    return path
+
+
+def _line(cells: Sequence[str]) -> bytes:
+    buf = io.StringIO()
+    csv.writer(buf, lineterminator="\n").writerow(cells)
+    return buf.getvalue().encode("utf-8")
+
+
+def _read_at(fd: int, offset: int, n: int) -> bytes:
+    os.lseek(fd, offset, os.SEEK_SET)
+    return os.read(fd, n)
+
+
+def _cut_torn_tail(fd: int, size: int) -> int:
+    """Truncate the file after its last newline (dropping a torn last line); the new size."""
+    end = size
+    while end > 0:
+        start = max(0, end - 4096)
+        i = _read_at(fd, start, end - start).rfind(b"\n")
+        if i >= 0:
+            end = start + i + 1
+            break
+        end = start
+    os.ftruncate(fd, end)
+    return end
+
+
+def append_row(path: str | os.PathLike, columns: Sequence[str], row: Mapping[str, Any]) -> None:
+    """Append one row (header first if the file is new or empty), durable on return.
+
+    The file's header must be ``columns``; a row whose cells hold a line break is refused (every
+    row is one line, which is what makes a torn line detectable)."""
+    path = Path(path)
+    line = _line(_row_cells(columns, row))
+    if line.count(b"\n") != 1 or b"\r" in line:
+        raise ValueError("append_row: a cell holds a line break")
+    header = _line(columns)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd = os.open(path, os.O_RDWR | os.O_CREAT | getattr(os, "O_BINARY", 0), 0o644)
+    try:
+        size = os.fstat(fd).st_size
+        if size and _read_at(fd, size - 1, 1) != b"\n":
+            size = _cut_torn_tail(fd, size)
+        if size and _read_at(fd, 0, len(header)) != header:
+            raise ValueError(f"{path}: its header is not {','.join(columns)}")
+        payload = line if size else header + line
+        os.lseek(fd, size, os.SEEK_SET)
+        written = os.write(fd, payload)
+        if written != len(payload):
+            os.ftruncate(fd, size)
+            raise OSError(f"{path}: short write ({written} of {len(payload)} bytes)")
+        os.fsync(fd)
+    finally:
+        os.close(fd)
+
+
+def read_rows(path: str | os.PathLike) -> list[dict[str, str]]:
+    """The rows of a CSV file as dicts of cell text, without a torn (newline-less) last line."""
+    data = Path(path).read_bytes()
+    text = data[:data.rfind(b"\n") + 1].decode("utf-8")
+    return list(csv.DictReader(io.StringIO(text, newline="")))

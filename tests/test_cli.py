@@ -1,0 +1,35 @@
+"""The command line's bad-input paths: exit 2, one line naming what is wrong, nothing written."""
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from sumo_apf.cli import main
+
+SCENARIO1 = Path(__file__).resolve().parents[1] / "experiments" / "scenarios" / "scenario1.toml"
+
+
+@pytest.mark.parametrize("argv, fragment", [
+    (["scenario", "absent.toml"], "absent.toml: no such scenario file"),
+    (["scenario", str(SCENARIO1), "--set", "apf.k_rp=-1"], "apf.k_rp: -1.0 is out of range"),
+    (["scenario", str(SCENARIO1), "--set", "apf.unknown=1"], "apf.unknown: unknown parameter"),
+    (["scenario", str(SCENARIO1), "--set", "ego.lane=5"], "ego.lane: lane 5 does not exist"),
+    (["scenario", str(SCENARIO1), "--set", "noequals"], "expected KEY=VALUE"),
+    (["scenario", str(SCENARIO1), "--seed", "x"], "invalid int value"),
+    (["frobnicate"], "invalid choice"),
+    (["sweep", "absent_sweep.toml"], "absent_sweep.toml"),
+])
+def test_bad_input_exits_2_with_one_line_and_writes_nothing(tmp_path, capsys, argv, fragment):
+    out = tmp_path / "out"
+    code = main(argv + ["--out", str(out)] if argv[0] in ("scenario", "sweep") else argv)
+    err = capsys.readouterr().err
+    assert code == 2
+    assert err.startswith("sumo-apf: error: ") and fragment in err and err.count("\n") == 1
+    assert not out.exists()
+
+
+def test_console_script_exit_code_2():
+    proc = subprocess.run([sys.executable, "-m", "sumo_apf.cli", "scenario", "absent.toml"],
+                          capture_output=True, text=True)
+    assert proc.returncode == 2 and "Traceback" not in proc.stderr
