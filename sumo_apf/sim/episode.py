@@ -186,33 +186,29 @@ def simulate(scenario: Scenario, seed: int, keep_tables: bool = True,
 
 
 def _setup(bridge: SumoBridge, scenario: Scenario, rng: np.random.Generator, road) -> EgoState:
-    """Places the actors, the ego and the background traffic; one SUMO step inserts them all.
-    Returns the ego's state at t = 0 (after that insertion step)."""
+    """Places the actors, the ego and the background traffic (all in the network at t = 0, where
+    the scenario put them) and returns the ego's state at t = 0."""
     spec = scenario.ego
-    placed = resolve_actors(scenario, rng)
-    occupied = [(spec.start_m, 0.5 * 4.5)]
-    for a in placed:
+    half_ego = 0.5 * scenario.params.vehicle.length_m
+    occupied = [(spec.start_m - half_ego, spec.start_m + half_ego)]
+    for a in resolve_actors(scenario, rng):
         x = spec.start_m + a.offset_m
         bridge.add_vehicle(a.spec.id, a.spec.lane, x, a.speed_mps, a.spec.vtype,
                            constant=a.spec.behavior == "constant", length_m=a.spec.length_m,
                            width_m=a.spec.width_m, decel_mps2=a.spec.decel_mps2,
                            mass_kg=a.spec.mass_kg)
-        occupied.append((x, 0.5 * a.spec.length_m))
-    bridge.add_ego(EGO_ID, spec.lane, spec.start_m, spec.speed_kmh / 3.6,
-                   driven_by_sumo=scenario.planner_kind == "sumo")
+        occupied.append((x - 0.5 * a.spec.length_m, x + 0.5 * a.spec.length_m))
+    driven_by_sumo = scenario.planner_kind == "sumo"
+    bridge.add_ego(EGO_ID, spec.lane, spec.start_m, spec.speed_kmh / 3.6, driven_by_sumo)
     traffic = scenario.traffic
     if traffic.flow_vph_per_lane > 0:
         bridge.add_background_traffic(traffic.flow_vph_per_lane, traffic.speed_kmh / 3.6,
                                       traffic.speed_std_kmh / 3.6, rng, scenario.duration_s,
-                                      occupied, traffic.clear_m)
-    bridge.step()
-    for a in placed:
-        if not bridge.actor_present(a.spec.id):
-            raise SumoError(f"actor {a.spec.id!r} was not inserted at t = 0")
-    sumo_ego = bridge.ego_state_from_sumo()
-    if scenario.planner_kind == "sumo":
-        return sumo_ego
-    return EgoState(x_m=sumo_ego.x_m, y_m=road.lane_centre_m(spec.lane), yaw_rad=0.0,
+                                      ego_x_m=spec.start_m, keep_clear_m=traffic.clear_m,
+                                      occupied_m=occupied)
+    if driven_by_sumo:
+        return bridge.ego_state_from_sumo()
+    return EgoState(x_m=spec.start_m, y_m=road.lane_centre_m(spec.lane), yaw_rad=0.0,
                     vx_mps=spec.speed_kmh / 3.6)
 
 

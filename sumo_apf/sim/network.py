@@ -36,3 +36,16 @@ def load_network(net_file: Path = NET_FILE) -> Network:
     road = Road(y_right_m=right_centre_y - 0.5 * width, lane_width_m=width, n_lanes=len(lanes))
     return Network(edge_id=edge.get("id"), length_m=float(lanes[0].get("length")), road=road,
                    speed_limit_mps=float(lanes[0].get("speed")))
+
+
+#: The vTypes a scenario actor may name (``vtype``), and the attributes it inherits from them.
+ACTOR_VTYPES = ("car", "truck")
+
+
+@functools.lru_cache(maxsize=4)
+def vtype_defaults(vtypes_file: Path = VTYPES_FILE) -> dict[str, dict[str, float]]:
+    """Length, width, mass and deceleration of the actor vTypes, from routes/vtypes.rou.xml."""
+    root = ET.parse(vtypes_file).getroot()
+    return {v.get("id"): {"length_m": float(v.get("length")), "width_m": float(v.get("width")),
+                          "mass_kg": float(v.get("mass")), "decel_mps2": float(v.get("decel"))}
+            for v in root.iter("vType") if v.get("id") in ACTOR_VTYPES}

@@ -22,12 +22,10 @@ import numpy as np
 
 from sumo_apf.errors import InputError
 from sumo_apf.params import ParamError, Params, build_params, is_param_key, known_keys
-from sumo_apf.sim.network import load_network
+from sumo_apf.sim.network import ACTOR_VTYPES, load_network, vtype_defaults
 
 PLANNERS = ("improved_apf", "classic_apf", "sumo")
 BEHAVIORS = ("constant", "sumo")
-VTYPES = {"car": {"length_m": 4.5, "width_m": 1.8, "mass_kg": 1270.0, "decel_mps2": 5.47},
-          "truck": {"length_m": 12.0, "width_m": 2.5, "mass_kg": 12000.0, "decel_mps2": 4.0}}
 
 _TOP = {"name": str, "duration_s": float, "step_s": float, "ego": dict, "actors": list,
         "traffic": dict, "planner": dict, "params": dict}
@@ -250,12 +248,12 @@ def _actor(src: str, i: int, raw: Any, n_lanes: int) -> ActorSpec:
     if behavior not in BEHAVIORS:
         raise InputError(f"{src}: {where}behavior: {behavior!r} is not one of {', '.join(BEHAVIORS)}")
     vtype = a.get("vtype", "car")
-    if vtype not in VTYPES:
-        raise InputError(f"{src}: {where}vtype: {vtype!r} is not one of {', '.join(VTYPES)}")
+    if vtype not in ACTOR_VTYPES:
+        raise InputError(f"{src}: {where}vtype: {vtype!r} is not one of {', '.join(ACTOR_VTYPES)}")
     _check_lane(src, f"{where}lane", a["lane"], n_lanes)
     if a["speed_kmh"][0] < 0:
         raise InputError(f"{src}: {where}speed_kmh: must be >= 0, got {a['speed_kmh'][0]}")
-    sizes = {k: a.get(k, VTYPES[vtype][k]) for k in ("length_m", "width_m", "mass_kg", "decel_mps2")}
+    sizes = {k: a.get(k, vtype_defaults()[vtype][k]) for k in ("length_m", "width_m", "mass_kg", "decel_mps2")}
     for key, value in sizes.items():
         _positive(src, where + key, value)
     if sizes["width_m"] > 3.75:

@@ -1,0 +1,282 @@
+"""The SUMO bridge against real SUMO (libsumo): placement, constant actors, the pushed ego as SUMO
+sees it, the subscription read-out in our frames, background traffic, SSM, collisions, errors.
+libsumo is read directly here only to check what SUMO itself holds."""
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import libsumo
+import numpy as np
+import pytest
+
+from sumo_apf.frames import front_bumper, nav_angle_deg
+from sumo_apf.params import build_params
+from sumo_apf.sim.bridge import BridgeConfig, SumoBridge, SumoError, krauss_safe_speed_mps
+from sumo_apf.vehicle.state import EgoState
+
+STEP_S = 0.05
+PARAMS = build_params()
+CG_TO_FRONT_M = PARAMS.vehicle.a_m + PARAMS.vehicle.front_overhang_m  # 1.815 m
+LANE_Y_M = (-1.875, 1.875)
+
+
+def _config(**kwargs) -> BridgeConfig:
+    return BridgeConfig.from_params(PARAMS, STEP_S, seed=7, **kwargs)
+
+
+@pytest.fixture
+def bridge():
+    with SumoBridge(_config()) as b:
+        yield b
+
+
+def _drive_ego(bridge: SumoBridge, x_m: float, speed_mps: float, accel_mps2: float, steps: int,
+               check=None) -> tuple[float, float]:
+    """Pushes a straight ego on lane 0 for ``steps`` steps; ``check(bridge, x, v)`` after each."""
+    for _ in range(steps):
+        speed_mps = max(0.0, speed_mps + accel_mps2 * STEP_S)
+        x_m += speed_mps * STEP_S
+        bridge.push_ego(EgoState(x_m, LANE_Y_M[0], 0.0, speed_mps,
+                                 ax_mps2=accel_mps2 if speed_mps > 0 else 0.0))
+        bridge.step()
+        if check:
+            check(bridge, x_m, speed_mps)
+    return x_m, speed_mps
+
+
+def test_config_from_params_uses_the_ego_geometry() -> None:
+    cfg = _config()
+    assert cfg.ego_cg_to_front_m == pytest.approx(1.815)
+    assert (cfg.ego_length_m, cfg.ego_width_m) == (4.5, 1.8)
+    assert cfg.lateral_resolution_m == 0.375 and 3.75 / cfg.lateral_resolution_m == 10
+
+
+def test_start_close_three_times_in_one_process() -> None:
+    for cycle in range(3):
+        with SumoBridge(_config()) as b:
+            b.add_vehicle(f"v{cycle}", 0, 100.0, 10.0, "car_const", constant=True)
+            b.step()
+            assert b.time_s == pytest.approx(STEP_S)
+            assert b.actor_present(f"v{cycle}") and b.vehicle_count() == 1
+        with pytest.raises(SumoError, match="not started"):
+            b.step()
+
+
+def test_one_libsumo_simulation_at_a_time(bridge: SumoBridge) -> None:
+    with pytest.raises(SumoError, match="already open"):
+        SumoBridge(_config()).start()
+    bridge.step()  # the first one still runs
+    assert bridge.time_s == pytest.approx(STEP_S)
+
+
+def test_failed_start_is_a_one_line_error_and_sumo_starts_again(tmp_path: Path) -> None:
+    with pytest.raises(SumoError, match="not found"):
+        SumoBridge(_config(net_file=tmp_path / "missing.net.xml")).start()
+    for i, text in enumerate(["<net><edge id='road'", "<net/>"]):  # libsumo itself would crash
+        broken = tmp_path / f"broken{i}.net.xml"
+        broken.write_text(text)
+        with pytest.raises(SumoError, match="broken"):
+            SumoBridge(_config(net_file=broken)).start()
+    bad_route = tmp_path / "bad.rou.xml"
+    bad_route.write_text("<routes><vType id='x' length='abc'/></routes>")
+    with pytest.raises(SumoError, match="failed to start") as err:
+        SumoBridge(_config(route_files=(bad_route,))).start()
+    assert "\n" not in str(err.value)
+    with SumoBridge(_config()) as b:
+        b.step()
+        assert b.time_s == pytest.approx(STEP_S)
+
+
+def test_vehicles_are_placed_now_exactly_where_asked(bridge: SumoBridge) -> None:
+    bridge.add_vehicle("a", 1, 300.0, 15.0, "car", constant=False, length_m=6.0)
+    assert bridge.actor_present("a")  # in the network before the first step
+    assert libsumo.vehicle.getPosition("a") == pytest.approx((303.0, LANE_Y_M[1]))  # front bumper
+    assert libsumo.vehicle.getSpeed("a") == pytest.approx(15.0)
+
+
+@pytest.mark.parametrize("veh", [
+    dict(veh_id="x", lane=2, x_centre_m=100.0, speed_mps=10.0, vtype="car", constant=True),
+    dict(veh_id="x", lane=0, x_centre_m=2999.0, speed_mps=10.0, vtype="car", constant=True),
+    dict(veh_id="x", lane=0, x_centre_m=1.0, speed_mps=10.0, vtype="car", constant=True),
+    dict(veh_id="x", lane=0, x_centre_m=100.0, speed_mps=-1.0, vtype="car", constant=True),
+    dict(veh_id="x", lane=0, x_centre_m=100.0, speed_mps=10.0, vtype="bus", constant=True),
+])
+def test_impossible_vehicles_are_rejected(bridge: SumoBridge, veh: dict) -> None:
+    with pytest.raises(SumoError) as err:
+        bridge.add_vehicle(**veh)
+    assert "\n" not in str(err.value) and "'x'" in str(err.value)
+
+
+def test_duplicate_vehicle_is_rejected(bridge: SumoBridge) -> None:
+    bridge.add_vehicle("a", 0, 100.0, 10.0, "car", constant=True)
+    with pytest.raises(SumoError, match="'a' rejected"):
+        bridge.add_vehicle("a", 1, 200.0, 10.0, "car", constant=True)
+
+
+@pytest.mark.parametrize("constant", [True, False])
+def test_constant_actor_holds_speed_and_lane_exactly(bridge: SumoBridge, constant: bool) -> None:
+    """36 m/s in the left lane (above the 33.3 m/s limit), closing on a 10 m/s car 300 m ahead:
+    a SUMO driver brakes or moves right; a constant actor does neither, for 10 s."""
+    bridge.add_vehicle("c", 1, 200.0, 36.0, "car", constant=constant)
+    bridge.add_vehicle("slow", 1, 500.0, 10.0, "car_const", constant=True)
+    speeds, ys, lanes = [], [], []
+    for _ in range(200):
+        bridge.step()
+        speeds.append(libsumo.vehicle.getSpeed("c"))
+        ys.append(libsumo.vehicle.getPosition("c")[1])
+        lanes.append(libsumo.vehicle.getLaneIndex("c"))
+    if constant:
+        assert speeds == [36.0] * 200
+        assert lanes == [1] * 200 and ys == [LANE_Y_M[1]] * 200
+        assert libsumo.vehicle.getPosition("c")[0] == pytest.approx(202.25 + 36.0 * 10.0)
+    else:
+        assert min(speeds) < 34.0 or lanes[-1] == 0
+
+
+def test_obstacles_are_centres_in_math_frame(bridge: SumoBridge) -> None:
+    bridge.add_ego("ego", 0, 100.0, 20.0, driven_by_sumo=False)
+    bridge.add_vehicle("v", 1, 150.0, 12.0, "car", constant=True, length_m=6.0, width_m=2.2,
+                       decel_mps2=4.0, mass_kg=2000.0)
+    bridge.add_vehicle("t", 0, 180.0, 12.0, "truck", constant=True)
+    bridge.add_vehicle("far", 0, 400.0, 12.0, "car", constant=True)  # beyond 200 m
+    obs = {o.id: o for o in bridge.obstacles()}
+    assert set(obs) == {"v", "t"}  # the ego is not an obstacle
+    v = obs["v"]
+    assert (v.x_m, v.y_m, v.yaw_rad, v.vx_mps, v.vy_mps) == pytest.approx((150.0, 1.875, 0.0, 12.0, 0.0))
+    assert (v.length_m, v.width_m, v.mass_kg, v.decel_mps2) == (6.0, 2.2, 2000.0, 4.0)
+    t = obs["t"]
+    assert (t.x_m, t.y_m, t.length_m, t.mass_kg) == pytest.approx((180.0, -1.875, 12.0, 12000.0))
+    _drive_ego(bridge, 100.0, 20.0, 0.0, 1)
+    v = {o.id: o for o in bridge.obstacles()}["v"]
+    assert v.x_m == pytest.approx(150.0 + 12.0 * STEP_S)
+    assert libsumo.vehicle.getPosition("v")[0] == pytest.approx(v.x_m + 3.0)  # SUMO: front bumper
+    rows = {r.id: r for r in bridge.vehicles()}
+    assert set(rows) == {"v", "t"}
+    assert (rows["v"].x_m, rows["v"].lane_index, rows["t"].lane_index) == (v.x_m, 1, 0)
+
+
+@pytest.mark.parametrize("y_m, yaw_rad, speed_mps, lane", [(-1.0, 0.03, 25.0, 0),
+                                                           (0.5, -0.05, 40.0, 1)])
+def test_pushed_ego_is_where_we_put_it(bridge: SumoBridge, y_m: float, yaw_rad: float,
+                                       speed_mps: float, lane: int) -> None:
+    """SUMO's position = our CG + (a + front overhang) along the heading; its angle is the
+    navigational one; the speed is ours, also above the 33.3 m/s limit, and also where it is not
+    the step's displacement (here 5 m in 0.05 s)."""
+    bridge.add_ego("ego", 0, 495.0, speed_mps, driven_by_sumo=False)
+    state = EgoState(500.0, y_m, yaw_rad, speed_mps)
+    bridge.push_ego(state)
+    bridge.step()
+    xf, yf = front_bumper(500.0, y_m, yaw_rad, CG_TO_FRONT_M)
+    assert libsumo.vehicle.getPosition("ego") == pytest.approx((xf, yf), abs=1e-6)
+    assert libsumo.vehicle.getAngle("ego") == pytest.approx(nav_angle_deg(yaw_rad), abs=1e-6)
+    assert libsumo.vehicle.getSpeed("ego") == pytest.approx(speed_mps)
+    assert libsumo.vehicle.getLaneIndex("ego") == lane
+    back = bridge.ego_state_from_sumo()
+    assert (back.x_m, back.y_m, back.yaw_rad) == pytest.approx((500.0, y_m, yaw_rad), abs=1e-6)
+
+
+def test_sumo_follower_brakes_for_the_pushed_ego_and_never_hits_it(bridge: SumoBridge) -> None:
+    """The ego brakes from 20 m/s to a stop at 4 m/s^2, a SUMO driver 30 m behind: it brakes,
+    passes on the left (math yaw and vy positive while it moves left), and never touches the ego."""
+    bridge.add_ego("ego", 0, 200.0, 20.0, driven_by_sumo=False)
+    bridge.add_vehicle("f", 0, 170.0, 20.0, "car", constant=False)
+    seen = {"min_speed": 20.0, "left": 0}
+
+    def check(b: SumoBridge, x: float, v: float) -> None:
+        assert b.collisions() == []
+        f = {o.id: o for o in b.obstacles()}["f"]
+        seen["min_speed"] = min(seen["min_speed"], math.hypot(f.vx_mps, f.vy_mps))
+        if abs(f.y_m - LANE_Y_M[0]) < 0.5 * (f.width_m + 1.8):  # side by side: no overlap
+            assert f.x_m + 0.5 * f.length_m < x - (4.5 - CG_TO_FRONT_M) or f.x_m > x + 4.5
+        if f.vy_mps > 0.3:
+            assert f.yaw_rad > 0.0
+            seen["left"] += 1
+
+    _drive_ego(bridge, 200.0, 20.0, -4.0, 300, check)
+    assert seen["min_speed"] < 10.0
+    assert seen["left"] > 0 and {o.id: o for o in bridge.obstacles()}["f"].x_m > 260.0
+
+
+def test_collisions_are_reported(bridge: SumoBridge) -> None:
+    bridge.add_ego("ego", 0, 100.0, 20.0, driven_by_sumo=False)
+    bridge.add_vehicle("ob", 0, 110.0, 0.0, "car_const", constant=True)
+    hits: list[tuple[str, str]] = []
+    _drive_ego(bridge, 100.0, 20.0, 0.0, 20, lambda b, x, v: hits.extend(b.collisions()))
+    assert hits and set(hits[0]) == {"ego", "ob"}
+
+
+@pytest.mark.parametrize("v_ego_mps, v_ob_mps", [(20.0, 10.0), (40.0, 30.0)])
+def test_ssm_ttc_of_an_approach_to_a_slower_constant_actor(bridge: SumoBridge, v_ego_mps: float,
+                                                         v_ob_mps: float) -> None:
+    """Centres 50 m apart, closing at 10 m/s: TTC = bumper-to-bumper gap / 10 m/s; at 40 m/s too
+    (an ego clipped to the 33.3 m/s limit would close at 3.3 m/s)."""
+    bridge.add_ego("ego", 0, 100.0, v_ego_mps, driven_by_sumo=False)
+    bridge.add_vehicle("ob", 0, 150.0, v_ob_mps, "car_const", constant=True)
+    assert bridge.ssm_min_ttc_s() is None
+    x = 100.0
+    for t_s in (0.5, 2.0):  # TTC 4.09 s (above SSM's default 3 s threshold), then 2.59 s
+        x, _ = _drive_ego(bridge, x, v_ego_mps, 0.0, round((t_s - bridge.time_s) / STEP_S))
+        ob = {o.id: o for o in bridge.obstacles()}["ob"]
+        gap_m = (ob.x_m - 0.5 * ob.length_m) - (x + CG_TO_FRONT_M)
+        assert gap_m == pytest.approx(45.5 - t_s * 10.0 - (CG_TO_FRONT_M - 2.25))
+        assert bridge.ssm_min_ttc_s() == pytest.approx(gap_m / 10.0, abs=0.01)  # SSM rounds to 0.01 s
+
+
+def test_sumo_driven_ego_cruises_at_its_speed() -> None:
+    with SumoBridge(_config()) as b:
+        b.add_ego("ego", 0, 100.0, 25.0, driven_by_sumo=True)
+        for _ in range(40):
+            b.step()
+        s = b.ego_state_from_sumo()
+        assert (s.x_m, s.y_m, s.yaw_rad, s.vx_mps) == pytest.approx((150.0, -1.875, 0.0, 25.0), abs=0.3)
+        xf, _ = libsumo.vehicle.getPosition("ego")
+        assert xf - s.x_m == pytest.approx(CG_TO_FRONT_M)
+        assert b.vehicles() == []
+
+
+def test_krauss_safe_speed_is_the_leaders_speed_at_the_steady_gap() -> None:
+    # v_safe(g = v tau, v_l = v) = -b tau + sqrt((b tau)^2 + v^2 + 2 b v tau) = v
+    assert krauss_safe_speed_mps(30.0, 30.0, 4.5, 1.0) == pytest.approx(30.0)
+    assert krauss_safe_speed_mps(0.0, 0.0, 4.5, 1.0) == 0.0
+
+
+def _background(flow: float, seed: int, duration_s: float = 0.0, steps: int = 0):
+    with SumoBridge(_config()) as b:
+        b.add_ego("ego", 0, 1000.0, 30.0, driven_by_sumo=True)
+        n = b.add_background_traffic(flow, 33.3, 3.0, np.random.default_rng(seed), duration_s,
+                                     ego_x_m=1000.0, keep_clear_m=100.0, occupied_m=[(1995.0, 2005.0)])
+        rows = sorted(b.vehicles())
+        placed = sorted((i, libsumo.vehicle.getPosition(i)[0]) for i in libsumo.vehicle.getIDList())
+        for _ in range(steps):
+            b.step()
+        ids = libsumo.vehicle.getIDList()
+        return n, b.vehicle_count() - 1, rows, placed, sum(i.startswith("bg") for i in ids)
+
+
+def test_background_prefill_density_is_flow_over_speed() -> None:
+    counts = {}
+    for flow in (400.0, 1600.0):
+        _, counts[flow], _, placed, _ = _background(flow, seed=3)
+        for vid, x_front in placed:  # nothing within 100 m of the ego or the occupied interval
+            if vid != "ego":
+                assert not (900.0 < x_front and x_front - 4.5 < 1100.0)
+                assert not (1895.0 < x_front and x_front - 4.5 < 2105.0)
+        # road minus the two clear zones, each one car length wider (no body may overlap them)
+        free_km_per_lane = 3.0 - (0.2 + 0.0045) - (0.21 + 0.0045)
+        expected = flow / (33.3 * 3.6) * 2 * free_km_per_lane  # density k = q / v, two lanes
+        assert counts[flow] == pytest.approx(expected, rel=0.3)
+    assert counts[1600.0] > 3.0 * counts[400.0]
+
+
+def test_background_is_reproducible_from_the_seed() -> None:
+    a, b, c = _background(1200.0, 5), _background(1200.0, 5), _background(1200.0, 6)
+    assert a[3] == b[3] and a[2] == b[2]
+    assert a[3] != c[3]
+
+
+def test_background_inflow_enters_at_the_flow_rate() -> None:
+    n, _, _, placed, entered = _background(1200.0, 4, duration_s=30.0, steps=600)
+    inflow = n - (len(placed) - 1)
+    assert inflow == pytest.approx(2 * 1200.0 * 30.0 / 3600.0, rel=0.4)  # 20 requested
+    assert entered == pytest.approx(inflow, abs=2)  # SUMO found room for (nearly) all

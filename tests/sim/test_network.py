@@ -1,0 +1,48 @@
+"""The committed network: rebuilt by networks/build.py it has the same lanes, and they are the
+lanes of sumo_apf.snapshot.Road()."""
+from __future__ import annotations
+
+import subprocess
+import sys
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import pytest
+
+from sumo_apf.sim.network import NET_FILE
+from sumo_apf.sim.sumo_paths import binary
+from sumo_apf.snapshot import Road
+
+
+def _lanes(net_file: Path) -> list[dict[str, str]]:
+    """Every lane's attributes, with the edge id, in file order."""
+    root = ET.parse(net_file).getroot()
+    return [{"edge": e.get("id"), **lane.attrib} for e in root.iter("edge") for lane in e.iter("lane")]
+
+
+def test_rebuilt_network_has_the_committed_lanes(tmp_path: Path) -> None:
+    out = tmp_path / "rebuilt.net.xml"
+    subprocess.run([sys.executable, str(NET_FILE.parent / "build.py"), "--out", str(out)], check=True)
+    rebuilt, committed = _lanes(out), _lanes(NET_FILE)
+    assert rebuilt == committed
+    assert [lane["id"] for lane in committed] == ["road_0", "road_1"]
+
+
+def test_lanes_match_the_planners_road() -> None:
+    road = Road()
+    lanes = _lanes(NET_FILE)
+    assert len(lanes) == road.n_lanes
+    for i, lane in enumerate(lanes):
+        (x0, y0), (x1, y1) = (tuple(map(float, p.split(","))) for p in lane["shape"].split())
+        assert int(lane["index"]) == i
+        assert (x0, x1) == (0.0, 3000.0) and float(lane["length"]) == 3000.0
+        assert y0 == y1 == road.lane_centre_m(i)  # -1.875 (right), +1.875 (left)
+        assert float(lane["width"]) == road.lane_width_m
+        assert float(lane["speed"]) == pytest.approx(120.0 / 3.6, abs=1e-3)
+
+
+def test_sumocfg_runs() -> None:
+    cfg = NET_FILE.parent / "two_lane.sumocfg"
+    done = subprocess.run([str(binary("sumo")), "-c", str(cfg), "--end", "1", "--no-step-log"],
+                          capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
