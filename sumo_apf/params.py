@@ -117,13 +117,14 @@ class MpcParams:
     q_yaw: float = _p(2000.0, "Q_phi", "1/rad^2", "(39)", 0.0, None, doc="heading weight")
     q_y: float = _p(1000.0, "Q_Y", "1/m^2", "(39)", 0.0, None, doc="lateral position weight")
     r: float = _p(50000.0, "R", "1/rad^2", "(39)", 0.0, None, doc="steering increment weight")
-    rho: float = _p(1.0e5, "rho", "-", "(39)", 0.0, None, doc="slack weight")
+    rho: float = _p(1.0e7, "rho", "-", "(39)", 0.0, None,
+                    doc="slack weight (1e5 let a_y overshoot 0.4 g by ~25 % on a 3.75 m step)")
     d_delta_max_dps: float = _p(9.4, "d_delta_max", "deg/s", "(40)", 0.0, None, True,
                                 doc="steering rate bound")
     beta_max_deg: float = _p(12.0, "beta_y,max", "deg", "(40)", 0.0, 90.0, True,
                              doc="sideslip bound")
     ay_max_g: float = _p(0.4, "a_y,max", "g", "(40)", 0.0, 2.0, True, doc="lateral accel bound")
-    max_iter: int = _p(200, "-", "-", "OSQP", 10, 100000, doc="OSQP iteration cap")
+    max_iter: int = _p(1000, "-", "-", "OSQP", 10, 100000, doc="OSQP iteration cap")
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,142 @@
+"""3-DOF bicycle model of the ego (longitudinal, lateral, yaw) on linear tyres, eqs (33)-(36).
+
+Reference: the paper, Section "Dynamics model", eqs (33)-(36); R. Rajamani, *Vehicle Dynamics and
+Control*, 2nd ed., Springer 2012, Sec. 2.3 (dynamic bicycle model) and Sec. 2.2 (kinematic model).
+
+State  x = (vx, vy, phi, r, X, Y, ax): body-frame velocities (m/s, x forward, y left), heading
+       phi (rad, mathematical), yaw rate r (rad/s), centre-of-gravity position X, Y (m), and the
+       realised longitudinal acceleration ax (m/s^2), the state of the drive lag.
+Input  u = (delta, a_demand): front-wheel angle (rad), longitudinal acceleration demand (m/s^2).
+Params VehicleParams: m, I_z, a, b, per-tyre cornering stiffness C_yf, C_yr (two tyres per axle:
+       the factor 2 of (35)), drive lag tau, drive/brake limits, RK4 sub-steps, slip-speed floor.
+
+Choices where the paper is silent or wrong:
+- CarSim's pedal solver is replaced by a first-order response of the longitudinal tyre force,
+  m * ax_dot = m * (clip(a_demand, -brake_max, accel_max) - ax) / tau, so 2 C_xf s_f + 2 C_xr s_r
+  of (35) is m * ax.
+- The x-equation of (35) writes + C_yf alpha_f delta_f; from (33) the front tyre's lateral force,
+  perpendicular to the steered wheel, has the body-x component -F_yf sin(delta) ~ -F_yf delta.
+  The sign is corrected here (the paper's + would accelerate a car that steers).
+- Low speed: slip angles are alpha_f = (min(vx, v_s) delta - vy - a r) / v_s and
+  alpha_r = (b r - vy) / v_s with v_s = max(vx, min_slip_speed). Above the floor this is (35)
+  exactly; below it the tyres act as relaxation elements whose steady state is
+  the kinematic bicycle (r = vx delta / L, vy = b r), so nothing divides by vx -> 0 and at a
+  standstill steering moves nothing and any lateral motion decays.
+- Standstill: brakes cannot reverse the car. vx is kept >= 0 (vx_dot >= 0 at vx = 0, and each
+  sub-step ends with vx >= 0); a stopped car's realised ax is >= 0 (a brake produces no
+  deceleration at rest).
+- RK4 sub-steps: at least ``substeps``, more when the stiffest tyre mode (at the slip-speed floor)
+  would leave RK4's stability region (|lambda h| < 2.5); the defaults never need more.
+"""
+from __future__ import annotations
+
+import math
+
+from sumo_apf.params import VehicleParams
+from sumo_apf.vehicle.state import EgoState
+
+State = tuple[float, float, float, float, float, float, float]
+
+_RK4_STABLE_LAMBDA_H = 2.5  # RK4's real-axis stability limit is 2.785; keep a margin
+
+
+def tyre_forces(vx: float, vy: float, r: float, delta: float,
+                vehicle: VehicleParams) -> tuple[float, float]:
+    """Lateral force of one front and one rear tyre (N), linear tyres, eq (34)."""
+    v_s = max(vx, vehicle.min_slip_speed_mps)
+    alpha_f = (min(max(vx, 0.0), v_s) * delta - vy - vehicle.a_m * r) / v_s  # eq (35), small delta
+    alpha_r = (vehicle.b_m * r - vy) / v_s                                  # eq (35)
+    return vehicle.c_yf_npr * alpha_f, vehicle.c_yr_npr * alpha_r           # eq (34)
+
+
+def body_accelerations(vx: float, vy: float, r: float, ax: float, delta: float,
+                       vehicle: VehicleParams) -> tuple[float, float, float]:
+    """Body-frame CG acceleration (m/s^2) and yaw acceleration (rad/s^2) from the tyre forces:
+    (vx_dot - vy r, vy_dot + vx r, r_dot), eq (35)."""
+    fyf, fyr = tyre_forces(vx, vy, r, delta, vehicle)
+    m = vehicle.mass_kg
+    a_x = ax - 2.0 * fyf * delta / m                  # eq (35) x, sign of F_yf delta corrected
+    if vx <= 0.0 and vy * r + a_x < 0.0:
+        a_x = -vy * r                                  # at rest the brakes hold: vx_dot = 0
+    a_y = 2.0 * (fyf + fyr) / m                        # eq (35) y
+    r_dot = 2.0 * (vehicle.a_m * fyf - vehicle.b_m * fyr) / vehicle.iz_kgm2  # eq (35) yaw
+    return a_x, a_y, r_dot
+
+
+def derivatives(x: State, u: tuple[float, float], vehicle: VehicleParams) -> State:
+    """x_dot = f(x, u) of the model (state and input as in the module docstring)."""
+    vx, vy, phi, r, _x, _y, ax = x
+    delta, a_demand = u
+    a_x, a_y, r_dot = body_accelerations(vx, vy, r, ax, delta, vehicle)
+    c, s = math.cos(phi), math.sin(phi)
+    a_cmd = min(max(a_demand, -vehicle.brake_max_mps2), vehicle.accel_max_mps2)
+    return (vy * r + a_x,                                          # eq (33)/(35) x
+            -vx * r + a_y,                                         # eq (33)/(35) y
+            r,
+            r_dot,                                                 # eq (33)/(35) yaw
+            vx * c - vy * s,                                       # eq (36) X_dot
+            vx * s + vy * c,                                       # eq (36) Y_dot
+            (a_cmd - ax) / vehicle.drive_lag_s)                    # first-order drive lag
+
+
+def stiffest_rate_1ps(vehicle: VehicleParams) -> float:
+    """An upper bound (1/s) of the model's fastest mode: the Frobenius norm of the lateral
+    Jacobian at the slip-speed floor, or the drive lag's 1/tau."""
+    v = vehicle.min_slip_speed_mps
+    m, iz, a, b = vehicle.mass_kg, vehicle.iz_kgm2, vehicle.a_m, vehicle.b_m
+    cf, cr = 2.0 * vehicle.c_yf_npr, 2.0 * vehicle.c_yr_npr
+    a11 = (cf + cr) / (m * v)
+    a12 = v + (a * cf - b * cr) / (m * v)
+    a21 = (a * cf - b * cr) / (iz * v)
+    a22 = (a * a * cf + b * b * cr) / (iz * v)
+    return max(math.sqrt(a11 * a11 + a12 * a12 + a21 * a21 + a22 * a22), 1.0 / vehicle.drive_lag_s)
+
+
+def _rk4(x: State, u: tuple[float, float], h: float, vehicle: VehicleParams) -> State:
+    """One classical Runge-Kutta step of length h."""
+    k1 = derivatives(x, u, vehicle)
+    k2 = derivatives(tuple(xi + 0.5 * h * ki for xi, ki in zip(x, k1)), u, vehicle)
+    k3 = derivatives(tuple(xi + 0.5 * h * ki for xi, ki in zip(x, k2)), u, vehicle)
+    k4 = derivatives(tuple(xi + h * ki for xi, ki in zip(x, k3)), u, vehicle)
+    return tuple(xi + h / 6.0 * (a + 2.0 * b + 2.0 * c + d)
+                 for xi, a, b, c, d in zip(x, k1, k2, k3, k4))
+
+
+class BicycleModel:
+    """The ego's plant: ``step`` integrates eqs (33)-(36) over one control period."""
+
+    def __init__(self, vehicle: VehicleParams):
+        self.vehicle = vehicle
+        self._delta_max_rad = math.radians(vehicle.delta_max_deg)
+        self._rate_1ps = stiffest_rate_1ps(vehicle)
+
+    def substeps(self, dt_s: float) -> int:
+        """RK4 sub-steps for a period dt_s: params' count, more only where RK4 would be unstable."""
+        return max(self.vehicle.substeps, math.ceil(dt_s * self._rate_1ps / _RK4_STABLE_LAMBDA_H))
+
+    def step(self, state: EgoState, steer_rad: float, accel_demand_mps2: float,
+             dt_s: float) -> EgoState:
+        """The state after dt_s with the front-wheel angle (clipped to +-delta_max) and the
+        acceleration demand held."""
+        if not dt_s > 0.0:
+            raise ValueError(f"dt_s must be > 0, got {dt_s!r}")
+        delta = min(max(steer_rad, -self._delta_max_rad), self._delta_max_rad)
+        u = (delta, accel_demand_mps2)
+        n = self.substeps(dt_s)
+        h = dt_s / n
+        x: State = (state.vx_mps, state.vy_mps, state.yaw_rad, state.yaw_rate_rps,
+                    state.x_m, state.y_m, state.ax_mps2)
+        for _ in range(n):
+            x = _rk4(x, u, h, self.vehicle)
+            if x[0] <= 0.0:                                  # stopped: no reversing, no braking
+                x = (0.0, x[1], x[2], x[3], x[4], x[5], max(x[6], 0.0))
+        vx, vy, phi, r, px, py, ax = x
+        return EgoState(x_m=px, y_m=py, yaw_rad=phi, vx_mps=vx, vy_mps=vy, yaw_rate_rps=r,
+                        ax_mps2=ax)
+
+    def accelerations(self, state: EgoState, steer_rad: float) -> tuple[float, float]:
+        """Body-frame CG acceleration (ax, ay) in m/s^2; ay = vy_dot + vx r."""
+        delta = min(max(steer_rad, -self._delta_max_rad), self._delta_max_rad)
+        a_x, a_y, _ = body_accelerations(state.vx_mps, state.vy_mps, state.yaw_rate_rps,
+                                         state.ax_mps2, delta, self.vehicle)
+        return a_x, a_y

@@ -1,0 +1,156 @@
+"""The lateral MPC, eqs (37)-(43): model, zero/mirror properties, constraints in closed loop."""
+import math
+
+import numpy as np
+import pytest
+import scipy.linalg
+
+from sumo_apf.control.lane_change_loop import closed_loop_lane_changes
+from sumo_apf.control.lateral_mpc import LateralMpc, expm_taylor, lateral_model
+from sumo_apf.params import build_params
+from sumo_apf.planner.plan import LC, LK, Plan
+from sumo_apf.vehicle.dynamics import derivatives
+from sumo_apf.vehicle.state import EgoState
+
+DT_S = 0.05
+G = 9.80665
+
+
+def straight_plan(params, y_m, yaw_rad=0.0):
+    """A plan along Y = y_m with heading yaw_rad at every point."""
+    n = params.mpc.n_p + 1
+    return Plan(x_m=np.zeros(n), y_m=np.full(n, y_m), yaw_rad=np.full(n, yaw_rad),
+                target_speed_mps=20.0, mode=LK, target_lane=0)
+
+
+def test_linearisation_matches_the_textbook_bicycle_matrices():
+    """Eq (37) at vx = 18 m/s: A, B are the linear bicycle model's (Rajamani 2012, eq 2.45, axle
+    stiffness 2C), the Y row is the Jacobian of (36) at the heading, and
+    A x0 + B u0 + c = f(x0, u0)."""
+    veh = build_params().vehicle
+    vx, (vy, phi, r, y), u0 = 18.0, (0.3, 0.2, 0.1, 1.5), 0.02
+    a_mat, b_vec, c_vec, h_vec = lateral_model(vx, vy, phi, r, u0, veh)
+    m, iz, a, b = veh.mass_kg, veh.iz_kgm2, veh.a_m, veh.b_m
+    cf, cr = 2 * veh.c_yf_npr, 2 * veh.c_yr_npr
+    expected_a = np.array([
+        [-(cf + cr) / (m * vx), 0.0, -vx - (a * cf - b * cr) / (m * vx), 0.0],
+        [0.0, 0.0, 1.0, 0.0],
+        [-(a * cf - b * cr) / (iz * vx), 0.0, -(a * a * cf + b * b * cr) / (iz * vx), 0.0],
+        [math.cos(phi), vx * math.cos(phi) - vy * math.sin(phi), 0.0, 0.0]])
+    np.testing.assert_allclose(a_mat, expected_a, rtol=1e-7, atol=1e-9)
+    np.testing.assert_allclose(b_vec, [cf / m, 0.0, a * cf / iz, 0.0], rtol=1e-7, atol=1e-9)
+    d = derivatives((vx, vy, phi, r, 0.0, y, 0.0), (u0, 0.0), veh)
+    x0 = np.array([vy, phi, r, y])
+    np.testing.assert_allclose(a_mat @ x0 + b_vec * u0 + c_vec, [d[1], d[2], d[3], d[5]],
+                               rtol=1e-9, atol=1e-12)
+    assert h_vec @ np.append(x0, u0) == pytest.approx(d[1] + vx * r, rel=1e-9)  # a_y
+
+
+def test_zero_order_hold_matches_scipy_expm():
+    """Eq (38) discretisation: the scaled Taylor series equals the matrix exponential."""
+    params = build_params()
+    for vx in (2.0, 20.0, 40.0):
+        a_mat, b_vec, c_vec, _ = lateral_model(vx, 0.1, 0.05, 0.02, 0.01, params.vehicle)
+        aug = np.zeros((6, 6))
+        aug[:4, :4], aug[:4, 4], aug[:4, 5] = a_mat, b_vec, c_vec
+        np.testing.assert_allclose(expm_taylor(aug * DT_S), scipy.linalg.expm(aug * DT_S),
+                                   rtol=1e-10, atol=1e-12)
+
+
+def test_on_path_steers_zero():
+    """Eq (39): on the path with its heading, the optimum is delta-u = 0."""
+    params = build_params()
+    mpc = LateralMpc(params, DT_S)
+    ego = EgoState(x_m=0.0, y_m=1.875, yaw_rad=0.0, vx_mps=20.0)
+    for _ in range(5):
+        steer, debug = mpc.update(ego, straight_plan(params, 1.875))
+        assert debug.solved and steer == 0.0 and debug.slack == 0.0
+
+
+def test_mirrored_offsets_give_mirrored_steering():
+    """The problem (39)-(41) is symmetric in Y and phi: mirrored offsets, mirrored steering; an
+    ego right of the path (Y below) steers left (positive)."""
+    params = build_params()
+    answers = []
+    for sign in (1.0, -1.0):
+        mpc = LateralMpc(params, DT_S)
+        ego = EgoState(x_m=0.0, y_m=-0.5 * sign, yaw_rad=-0.01 * sign, vx_mps=20.0,
+                       vy_mps=-0.02 * sign, yaw_rate_rps=-0.005 * sign)
+        answers.append([mpc.update(ego, straight_plan(params, 0.0))[0] for _ in range(3)])
+    right, left = np.array(answers)
+    assert right[0] > 0.0
+    np.testing.assert_allclose(right, -left, rtol=1e-9, atol=1e-12)
+
+
+@pytest.mark.parametrize("speed_mps", [20.0, 30.0])
+def test_closed_loop_lane_change_tracks_within_constraints(speed_mps):
+    """MPC + bicycle model on a 3.75 m quintic lane change over 3 s and back: every bound of
+    (40) holds in the plant (delta, delta rate, beta, a_y), lateral error RMS <= 0.2 m and
+    max <= 0.6 m, every QP solved."""
+    params = build_params()
+    run = closed_loop_lane_changes(params, DT_S, speed_mps, n_steps=240)
+    mp = params.mpc
+    assert run.solved.all()
+    assert np.sqrt(np.mean(run.lateral_error_m ** 2)) <= 0.2
+    assert np.abs(run.lateral_error_m).max() <= 0.6
+    assert np.abs(run.steer_rad).max() <= math.radians(params.vehicle.delta_max_deg)
+    rate = np.abs(np.diff(np.concatenate([[0.0], run.steer_rad])))
+    assert rate.max() <= math.radians(mp.d_delta_max_dps) * DT_S * (1 + 1e-9)
+    assert np.abs(run.sideslip_rad).max() <= math.radians(mp.beta_max_deg)
+    assert np.abs(run.ay_mps2).max() <= mp.ay_max_g * G
+    assert np.abs(run.steer_rad).max() > math.radians(0.5)      # it did steer
+
+
+def test_steering_rate_bound_holds_on_a_reference_jump():
+    """Eq (40)-(41): a 3.75 m jump of the reference saturates the steering rate, never beyond
+    9.4 deg/s; the hard bounds hold even when the soft ones are relaxed by epsilon."""
+    params = build_params()
+    mpc = LateralMpc(params, DT_S)
+    ego = EgoState(x_m=0.0, y_m=0.0, yaw_rad=0.0, vx_mps=20.0)
+    previous, rates = 0.0, []
+    for _ in range(20):
+        steer, _ = mpc.update(ego, straight_plan(params, 3.75))
+        rates.append(abs(steer - previous) / DT_S)
+        previous = steer
+    assert max(rates) == pytest.approx(math.radians(params.mpc.d_delta_max_dps), rel=1e-6)
+
+
+def test_failed_solve_holds_last_steering():
+    """A solve that stops at the iteration cap is not applied: the last steering is held and
+    the status reported, without raising."""
+    params = build_params({"mpc.max_iter": 10})
+    mpc = LateralMpc(params, DT_S)
+    ego = EgoState(x_m=0.0, y_m=0.0, yaw_rad=0.0, vx_mps=30.0)
+    previous, failures = 0.0, 0
+    for _ in range(10):
+        steer, debug = mpc.update(ego, straight_plan(params, 3.75))
+        if not debug.solved:
+            failures += 1
+            assert steer == previous and debug.status != "solved"
+        previous = steer
+    assert failures > 0
+
+
+def test_results_are_deterministic_and_reset_restarts():
+    """The same inputs give bit-identical steering in two controllers, and after reset()."""
+    params = build_params()
+    ego = EgoState(x_m=0.0, y_m=0.3, yaw_rad=0.01, vx_mps=25.0)
+    plan = Plan(x_m=np.zeros(params.mpc.n_p + 1), y_m=np.linspace(0.0, 1.0, params.mpc.n_p + 1),
+                yaw_rad=np.full(params.mpc.n_p + 1, 0.02), target_speed_mps=25.0, mode=LC,
+                target_lane=1)
+    first, second = LateralMpc(params, DT_S), LateralMpc(params, DT_S)
+    a = [first.update(ego, plan)[0] for _ in range(5)]
+    b = [second.update(ego, plan)[0] for _ in range(5)]
+    first.reset()
+    c = [first.update(ego, plan)[0] for _ in range(5)]
+    assert a == b == c
+
+
+def test_plan_of_wrong_length_is_rejected():
+    """The plan must have N_p + 1 points (eq 39's reference over the horizon)."""
+    params = build_params()
+    mpc = LateralMpc(params, DT_S)
+    short = Plan(x_m=np.zeros(3), y_m=np.zeros(3), yaw_rad=np.zeros(3), target_speed_mps=20.0,
+                 mode=LK, target_lane=0)
+    with pytest.raises(ValueError, match="N_p"):
+        mpc.update(EgoState(0.0, 0.0, 0.0, 20.0), short)
