@@ -21,10 +21,11 @@ import logging
 import multiprocessing
 import os
 from collections import deque
+from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
-from typing import Any, Callable, Iterator, Protocol, Sequence
+from typing import Any, Protocol
 
 from sumo_apf.errors import InputError
 
@@ -66,7 +67,7 @@ class Executor(Protocol):
                        items: Sequence[Any]) -> Iterator[tuple[int, Outcome]]:
         """``(index into items, outcome)`` for every item, in completion order."""
 
-    def __enter__(self) -> "Executor": ...
+    def __enter__(self) -> Executor: ...
 
     def __exit__(self, *exc: object) -> None: ...
 
@@ -79,7 +80,7 @@ class LocalExecutor:
         self._context = multiprocessing.get_context("spawn")
         self._pool: ProcessPoolExecutor | None = None
 
-    def __enter__(self) -> "LocalExecutor":
+    def __enter__(self) -> LocalExecutor:
         self._pool = self._new_pool()
         return self
 
@@ -140,7 +141,7 @@ class DaskExecutor:
         self._client: Any = None
         self._cluster: Any = None
 
-    def __enter__(self) -> "DaskExecutor":
+    def __enter__(self) -> DaskExecutor:
         try:
             from dask.distributed import Client, LocalCluster
         except ImportError as e:

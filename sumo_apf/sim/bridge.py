@@ -428,10 +428,10 @@ class SumoBridge:
         api = self._require()
         try:
             if self._placed:
-                api.vehicle.subscribeContext(self._ego_id, tc.CMD_GET_VEHICLE_VARIABLE,
-                                             self.config.context_range_m, _CONTEXT_VARS)
+                ctx = self._read_directly()
                 self._placed = False
-            ctx = api.vehicle.getContextSubscriptionResults(self._ego_id)
+            else:
+                ctx = api.vehicle.getContextSubscriptionResults(self._ego_id)
         except _SUMO_ERRORS:
             ctx = {}  # the ego has left the network
         for vid, d in ctx.items():
@@ -445,6 +445,22 @@ class SumoBridge:
             self._rows.append(VehicleRow(vid, cx, cy, yaw, d[tc.VAR_SPEED], d[tc.VAR_LANE_INDEX],
                                          length, d[tc.VAR_WIDTH]))
             self._types[vid] = d[tc.VAR_TYPE]
+
+    def _read_directly(self) -> dict[str, dict[int, Any]]:
+        """The subscription's variables by getters, for vehicles placed since the last step:
+        until a step refreshes them, libsumo's subscription results may still hold the previous
+        simulation of this process (vehicles that no longer exist, stale positions)."""
+        v = self._require().vehicle
+        getters = {tc.VAR_POSITION: v.getPosition, tc.VAR_ANGLE: v.getAngle,
+                   tc.VAR_SPEED: v.getSpeed, tc.VAR_LANE_INDEX: v.getLaneIndex,
+                   tc.VAR_LENGTH: v.getLength, tc.VAR_WIDTH: v.getWidth, tc.VAR_TYPE: v.getTypeID}
+        ex, ey = v.getPosition(self._ego_id)
+        ctx = {}
+        for vid in v.getIDList():
+            x, y = v.getPosition(vid)
+            if math.hypot(x - ex, y - ey) <= self.config.context_range_m:
+                ctx[vid] = {var: get(vid) for var, get in getters.items()}
+        return ctx
 
     def obstacles(self) -> tuple[Obstacle, ...]:
         """Every vehicle within ``context_range_m`` of the ego (the ego excluded): centre, math

@@ -1,0 +1,318 @@
+"""Batch experiments: a sweep file's grid of axis points x seeds, run in parallel processes.
+
+A sweep file (CONTRACT.md, "Sweep file") names a scenario, seeds (``n`` -> 0..n-1, or a list),
+``[axes]`` (dotted key -> list of values; the grid is their product, in file order, the last axis
+varying fastest) and an ``[executor]``. One episode = (axis point, seed): the worker loads the
+scenario with the point's overrides and runs it on libsumo (no per-episode files).
+
+Everything is checked before anything is written: the file's keys and types, every axis key
+(``is_valid_key``), every axis point (the scenario is loaded with its overrides), the seeds and the
+executor. Any failure is an :class:`InputError` naming the file and the key.
+
+Outputs in the out dir (default ``results/<sweep file stem>/``):
+- ``episodes.csv``: axis columns, then ``METRICS_COLUMNS``. A row is appended (one write + fsync)
+  as each episode finishes, so a killed sweep keeps every finished episode; at the end the file
+  is rewritten (atomically) in grid order, seeds ascending within a point, so two runs of the same
+  sweep give identical files apart from ``wall_time_s``. Without ``resume`` an existing
+  episodes.csv is replaced (the sweep starts fresh); with ``resume`` its rows are kept and only the
+  (axis point, seed) pairs missing from it are run (error rows count as done: delete them to
+  re-run them). Rows of pairs that are not in the grid (an edited sweep file) are kept at the end
+  and left out of the summary; a duplicated pair keeps its first row.
+- ``summary.csv`` (:mod:`sumo_apf.summary`) and figures (:mod:`sumo_apf.sweep_plots`).
+An episode that raises, or whose worker process dies, becomes a status ``error`` row with a
+one-line reason; the sweep goes on.
+"""
+from __future__ import annotations
+
+import itertools
+import sys
+import threading
+import tomllib
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from tqdm import tqdm
+
+from sumo_apf import report, summary, sweep_plots
+from sumo_apf.errors import InputError
+from sumo_apf.executors import EXECUTOR_KINDS, Executor, ExecutorSpec, open_executor
+from sumo_apf.metrics import METRIC_NAMES, METRICS_COLUMNS, error_row
+from sumo_apf.sim.episode import run_episode
+from sumo_apf.sim.scenario import is_valid_key, load_scenario
+
+SWEEP_KEYS: tuple[str, ...] = ("name", "scenario", "seeds", "axes", "executor")
+EXECUTOR_KEYS: tuple[str, ...] = ("kind", "workers", "address")
+MAX_SEED: int = 2**31 - 1  # SUMO's --seed is a C int
+
+_EPISODE_LOCK = threading.Lock()  # libsumo: one simulation per process, even in a threaded worker
+
+
+@dataclass(frozen=True)
+class Sweep:
+    """A validated sweep file. ``points[i]`` holds one value per axis; ``labels[i]`` is the
+    (scenario name, planner kind) that point loads as (for error rows)."""
+    path: Path
+    name: str
+    scenario_path: Path
+    seeds: tuple[int, ...]
+    axes: tuple[tuple[str, tuple[Any, ...]], ...]
+    points: tuple[tuple[Any, ...], ...]
+    labels: tuple[tuple[str, str], ...]
+    executor: ExecutorSpec
+
+    @property
+    def axis_keys(self) -> tuple[str, ...]:
+        """The axes' dotted keys, in file order (the first columns of episodes.csv)."""
+        return tuple(k for k, _ in self.axes)
+
+
+@dataclass(frozen=True)
+class EpisodeTask:
+    """What a worker needs for one episode (picklable)."""
+    scenario_path: Path
+    overrides: tuple[tuple[str, Any], ...]
+    seed: int
+    scenario_name: str
+    planner: str
+
+
+@dataclass(frozen=True)
+class SweepResult:
+    """Where a sweep wrote and what it did: ``n_run`` episodes now, ``n_resumed`` kept from an
+    earlier run, ``n_error`` error rows among the ``n_episodes`` of the grid."""
+    out_dir: Path
+    episodes_csv: Path
+    summary_csv: Path
+    figures: tuple[Path, ...]
+    n_episodes: int
+    n_run: int
+    n_resumed: int
+    n_error: int
+
+    def __str__(self) -> str:
+        return (f"{self.n_episodes} episodes ({self.n_run} run, {self.n_resumed} resumed, "
+                f"{self.n_error} errors) -> {self.episodes_csv}, {self.summary_csv}")
+
+
+def cell(value: Any) -> str:
+    """An axis value as its episodes.csv cell (the key resumed rows are matched by)."""
+    return report.format_cell(value)
+
+
+def _seeds(path: Path, raw: Any) -> tuple[int, ...]:
+    """``n`` -> 0..n-1, or an explicit list of distinct seeds."""
+    def is_int(v: Any) -> bool:
+        return isinstance(v, int) and not isinstance(v, bool)
+    if is_int(raw):
+        if not 1 <= raw <= MAX_SEED:
+            raise InputError(f"{path}: seeds: expected a count >= 1, got {raw!r}")
+        return tuple(range(raw))
+    if not isinstance(raw, list) or not raw:
+        raise InputError(f"{path}: seeds: expected a count or a non-empty list of integers, "
+                         f"got {raw!r}")
+    bad = [v for v in raw if not is_int(v) or not 0 <= v <= MAX_SEED]
+    if bad:
+        raise InputError(f"{path}: seeds: {bad[0]!r} is not an integer in 0..{MAX_SEED}")
+    if len(set(raw)) != len(raw):
+        raise InputError(f"{path}: seeds: duplicate seed in {raw!r}")
+    return tuple(raw)
+
+
+def _axes(path: Path, raw: Any) -> tuple[tuple[str, tuple[Any, ...]], ...]:
+    """``[axes]``: known dotted keys, each a non-empty list of distinct scalars."""
+    if not isinstance(raw, dict):
+        raise InputError(f"{path}: axes: expected a table of key = [values], got {raw!r}")
+    axes = []
+    for key, values in raw.items():
+        if not is_valid_key(key):
+            raise InputError(f"{path}: axes: \"{key}\": unknown key (neither a scenario key nor "
+                             f"a parameter)")
+        if not isinstance(values, list) or not values:
+            raise InputError(f"{path}: axes: \"{key}\": expected a non-empty list of values, "
+                             f"got {values!r}")
+        if any(isinstance(v, (list, dict)) for v in values):
+            raise InputError(f"{path}: axes: \"{key}\": values must be numbers or strings, "
+                             f"got {values!r}")
+        cells = [cell(v) for v in values]
+        if len(set(cells)) != len(cells):
+            raise InputError(f"{path}: axes: \"{key}\": duplicate value in {values!r}")
+        axes.append((key, tuple(values)))
+    return tuple(axes)
+
+
+def _executor(path: Path, raw: Any) -> ExecutorSpec:
+    """``[executor]``: kind (local | dask), workers, address."""
+    if not isinstance(raw, dict):
+        raise InputError(f"{path}: executor: expected a table, got {raw!r}")
+    unknown = sorted(set(raw) - set(EXECUTOR_KEYS))
+    if unknown:
+        raise InputError(f"{path}: executor: unknown key \"{unknown[0]}\" "
+                         f"(known: {', '.join(EXECUTOR_KEYS)})")
+    kind = raw.get("kind", "local")
+    if kind not in EXECUTOR_KINDS:
+        raise InputError(f"{path}: executor.kind: {kind!r} is unknown "
+                         f"(known: {', '.join(EXECUTOR_KINDS)})")
+    try:
+        return ExecutorSpec(kind, raw.get("workers"), raw.get("address"))
+    except InputError as e:
+        raise InputError(f"{path}: {e}") from None
+
+
+def load_sweep(path: Path) -> Sweep:
+    """Read and validate a sweep file, loading the scenario at every axis point."""
+    path = Path(path)
+    try:
+        data = tomllib.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise InputError(f"{path}: sweep file not found") from None
+    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError) as e:
+        raise InputError(f"{path}: cannot read the sweep file: {e}") from None
+    unknown = sorted(set(data) - set(SWEEP_KEYS))
+    if unknown:
+        raise InputError(f"{path}: unknown key \"{unknown[0]}\" (known: {', '.join(SWEEP_KEYS)})")
+    name = data.get("name", path.stem)
+    if not isinstance(name, str) or not name:
+        raise InputError(f"{path}: name: expected a non-empty string, got {name!r}")
+    if not isinstance(data.get("scenario"), str):
+        raise InputError(f"{path}: scenario: expected the path of a scenario file, "
+                         f"got {data.get('scenario')!r}")
+    scenario_path = (path.parent / data["scenario"]).resolve()
+    if not scenario_path.is_file():
+        raise InputError(f"{path}: scenario: file not found: {scenario_path}")
+    if "seeds" not in data:
+        raise InputError(f"{path}: seeds: missing (a count, or a list of integers)")
+    seeds = _seeds(path, data["seeds"])
+    axes = _axes(path, data.get("axes", {}))
+    executor = _executor(path, data.get("executor", {}))
+    keys = [k for k, _ in axes]
+    points = tuple(itertools.product(*(values for _, values in axes)))
+    labels = []
+    for point in points:
+        try:
+            scenario = load_scenario(scenario_path, dict(zip(keys, point)))
+        except InputError as e:
+            where = ", ".join(f"{k} = {cell(v)}" for k, v in zip(keys, point))
+            raise InputError(f"{path}: axes: at {where or 'the scenario'}: {e}") from None
+        labels.append((scenario.name, scenario.planner_kind))
+    return Sweep(path, name, scenario_path, seeds, axes, points, tuple(labels), executor)
+
+
+def resolve_executor(file_spec: ExecutorSpec, kind: str | None, workers: int | None,
+                     address: str | None) -> ExecutorSpec:
+    """The sweep file's executor with the command line's choices on top. An ``address`` without
+    an explicit ``kind`` means dask; ``workers`` does not apply to an existing Dask cluster."""
+    if kind is None:
+        kind = "dask" if address is not None else file_spec.kind
+    if address is None and kind == file_spec.kind:
+        address = file_spec.address
+    return ExecutorSpec(kind, workers if workers is not None else file_spec.workers, address)
+
+
+def run_task(task: EpisodeTask) -> dict[str, Any]:
+    """One episode in a worker: its metrics row, or an error row (this never raises)."""
+    try:
+        with _EPISODE_LOCK:
+            scenario = load_scenario(task.scenario_path, dict(task.overrides))
+            return run_episode(scenario, task.seed, None, plots=False)
+    except Exception as e:  # an episode's failure is a result row; the sweep goes on
+        return error_row(task.scenario_name, task.planner, task.seed, e)
+
+
+def tasks_of(sweep: Sweep) -> list[tuple[tuple[tuple[str, ...], int], EpisodeTask]]:
+    """Every ((axis cells, seed), task) of the grid, in grid order, seeds ascending."""
+    out = []
+    for point, (scenario_name, planner) in zip(sweep.points, sweep.labels):
+        cells = tuple(cell(v) for v in point)
+        for seed in sorted(sweep.seeds):
+            task = EpisodeTask(sweep.scenario_path, tuple(zip(sweep.axis_keys, point)), seed,
+                               scenario_name, planner)
+            out.append(((cells, seed), task))
+    return out
+
+
+def _pair(row: Mapping[str, Any], axis_keys: Sequence[str]) -> tuple[tuple[str, ...], int]:
+    """A row's (axis cells, seed)."""
+    return tuple(row[k] for k in axis_keys), int(float(row["seed"]))
+
+
+def _existing_rows(path: Path, columns: Sequence[str]) -> list[dict[str, Any]]:
+    """The rows of an episodes.csv to resume from; InputError if it is another sweep's."""
+    if not path.is_file():
+        return []
+    rows = report.read_rows(path)
+    if rows and list(rows[0]) != list(columns):
+        raise InputError(f"{path}: its columns are not this sweep's ({', '.join(columns[:3])}, "
+                         f"...); run without --resume to start fresh")
+    return rows
+
+
+def _in_grid_order(rows: Sequence[Mapping[str, Any]], order: Sequence[tuple[tuple[str, ...], int]],
+                   axis_keys: Sequence[str]) -> list[Mapping[str, Any]]:
+    """Rows sorted by the grid; one per pair (the first); pairs not in the grid at the end."""
+    rank = {pair: i for i, pair in enumerate(order)}
+    first: dict[tuple[tuple[str, ...], int], Mapping[str, Any]] = {}
+    for r in rows:
+        first.setdefault(_pair(r, axis_keys), r)
+    return sorted(first.values(), key=lambda r: rank.get(_pair(r, axis_keys), len(rank)))
+
+
+def _fresh_out_dir(out_dir: Path, resume: bool) -> None:
+    """Create the out dir; without ``resume``, drop an earlier run's episodes and summary."""
+    out_dir.mkdir(parents=True, exist_ok=True)
+    if not resume:
+        (out_dir / "episodes.csv").unlink(missing_ok=True)
+        (out_dir / "summary.csv").unlink(missing_ok=True)
+
+
+def _stream(pool: Executor, sweep: Sweep, todo: Sequence[tuple[tuple[tuple[str, ...], int],
+                                                               EpisodeTask]],
+            episodes_csv: Path, columns: Sequence[str], n_total: int) -> None:
+    """Run ``todo`` on ``pool``, appending each row to episodes.csv as it finishes."""
+    bar = tqdm(total=n_total, initial=n_total - len(todo), desc=sweep.name, unit="episode",
+               disable=not sys.stderr.isatty(), file=sys.stderr)
+    with bar:
+        for i, outcome in pool.imap_unordered(run_task, [t for _, t in todo]):
+            (cells, seed), task = todo[i]
+            if isinstance(outcome, BaseException):
+                outcome = error_row(task.scenario_name, task.planner, seed, outcome)
+            row = {**dict(zip(sweep.axis_keys, cells)),
+                   **{c: outcome.get(c, "") for c in METRICS_COLUMNS}, "seed": seed}
+            report.append_row(episodes_csv, columns, row)
+            bar.update(1)
+
+
+def run_sweep(sweep_path: Path, out_dir: Path | None = None, executor: str | None = None,
+              workers: int | None = None, address: str | None = None,
+              resume: bool = False) -> SweepResult:
+    """Run a sweep file (arguments override its ``[executor]``); see the module docstring."""
+    sweep = load_sweep(Path(sweep_path))
+    spec = resolve_executor(sweep.executor, executor, workers, address)
+    out_dir = Path(out_dir) if out_dir is not None else Path("results") / Path(sweep_path).stem
+    columns = [*sweep.axis_keys, *METRICS_COLUMNS]
+    episodes_csv = out_dir / "episodes.csv"
+    existing = _existing_rows(episodes_csv, columns) if resume else []
+    done = {_pair(r, sweep.axis_keys) for r in existing}
+    pairs = tasks_of(sweep)
+    todo = [(pair, task) for pair, task in pairs if pair not in done]
+    if todo:
+        with open_executor(spec, max_workers=len(todo)) as pool:
+            _fresh_out_dir(out_dir, resume)
+            _stream(pool, sweep, todo, episodes_csv, columns, len(pairs))
+    else:
+        _fresh_out_dir(out_dir, resume)
+    rows = _in_grid_order(report.read_rows(episodes_csv) if episodes_csv.is_file() else [],
+                          [pair for pair, _ in pairs], sweep.axis_keys)
+    report.write_csv(episodes_csv, columns, rows)
+    points = [tuple(cell(v) for v in p) for p in sweep.points]
+    summary_rows = summary.summarize(rows, sweep.axis_keys, points, METRIC_NAMES)
+    summary_csv = out_dir / "summary.csv"
+    report.write_csv(summary_csv, summary.summary_columns(sweep.axis_keys, METRIC_NAMES),
+                     summary_rows)
+    figures = sweep_plots.plot_sweep(summary_rows, sweep.axes, out_dir)
+    grid = {pair for pair, _ in pairs}
+    in_grid = [r for r in rows if _pair(r, sweep.axis_keys) in grid]
+    return SweepResult(out_dir, episodes_csv, summary_csv, tuple(figures), len(in_grid),
+                       len(todo), len(pairs) - len(todo),
+                       sum(1 for r in in_grid if r["status"] == "error"))

@@ -1,0 +1,201 @@
+"""sweep.py end to end on real SUMO episodes (a short scenario): the grid runs every (axis point,
+seed) pair exactly once, locally and through Dask with the same results, twice with the same
+results; a killed sweep resumes to the uninterrupted result; a failing episode is one error row;
+bad sweep files are InputErrors that write nothing."""
+import json
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+from pathlib import Path
+
+import pytest
+
+from sumo_apf import report
+from sumo_apf.errors import InputError
+from sumo_apf.metrics import METRICS_COLUMNS
+from sumo_apf.sweep import load_sweep, run_sweep
+
+# modelled on experiments/scenarios/random_overtake.toml, 4 s long
+SHORT_SCENARIO = """
+name = "short_overtake"
+duration_s = 4.0
+step_s = 0.05
+[ego]
+lane = 0
+speed_kmh = 80.0
+start_m = 400.0
+[[actors]]
+id = "OB"
+lane = 0
+offset_m = [40.0, 80.0]
+speed_kmh = [30.0, 55.0]
+behavior = "constant"
+[traffic]
+flow_vph_per_lane = 600
+speed_kmh = 100.0
+speed_std_kmh = 10.0
+[planner]
+kind = "improved_apf"
+"""
+FLOW = "traffic.flow_vph_per_lane"
+GRID_AXES = {FLOW: [300, 1200]}
+GRID_SEEDS = 3
+
+
+def write_sweep(directory: Path, axes: dict, seeds, executor: str = 'kind = "local"\nworkers = 2',
+                scenario: str = "short.toml") -> Path:
+    """A sweep file next to the short scenario."""
+    directory.mkdir(parents=True, exist_ok=True)
+    (directory / "short.toml").write_text(textwrap.dedent(SHORT_SCENARIO))
+    lines = ['name = "t"', f'scenario = "{scenario}"', f"seeds = {json.dumps(seeds)}", "[axes]"]
+    lines += [f'"{k}" = {json.dumps(v)}' for k, v in axes.items()]
+    lines += ["[executor]", executor]
+    path = directory / "sweep.toml"
+    path.write_text("\n".join(lines) + "\n")
+    return path
+
+
+def without_wall_time(rows):
+    return [{k: v for k, v in r.items() if k != "wall_time_s"} for r in rows]
+
+
+@pytest.fixture(scope="module")
+def baseline(tmp_path_factory):
+    """The uninterrupted local run of the grid (2 flows x 3 seeds, 2 workers)."""
+    d = tmp_path_factory.mktemp("baseline")
+    result = run_sweep(write_sweep(d, GRID_AXES, GRID_SEEDS), d / "out")
+    return result, report.read_rows(result.episodes_csv)
+
+
+def test_every_pair_once_in_grid_order(baseline):
+    result, rows = baseline
+    assert (result.n_episodes, result.n_run, result.n_resumed) == (6, 6, 0)
+    assert list(rows[0]) == [FLOW, *METRICS_COLUMNS]
+    assert [(r[FLOW], r["seed"]) for r in rows] == [(f, s) for f in ("300", "1200")
+                                                    for s in ("0", "1", "2")]
+    assert all(r["status"] in ("ok", "collision") for r in rows), [r["error"] for r in rows]
+    summary = report.read_rows(result.summary_csv)
+    assert [(r[FLOW], r["n"], r["n_error"]) for r in summary] == [("300", "3", "0"),
+                                                                  ("1200", "3", "0")]
+    assert {p.name for p in result.figures} == {"collision_rate.png", "min_ttc_s.png",
+                                                "tet_s.png", "max_abs_ay_mps2.png"}
+
+
+def test_realised_density_grows_with_requested_flow(baseline):
+    _, rows = baseline
+    for seed in ("0", "1", "2"):
+        low, high = (float(r["density_veh_per_km"]) for f in ("300", "1200")
+                     for r in rows if r[FLOW] == f and r["seed"] == seed)
+        assert high > low
+
+
+def test_rerun_in_place_starts_fresh_with_identical_rows(baseline):
+    result, rows = baseline
+    sweep_file = result.out_dir.parent / "sweep.toml"
+    again = run_sweep(sweep_file, result.out_dir)  # same dir, no resume: replaced, not appended
+    assert without_wall_time(report.read_rows(again.episodes_csv)) == without_wall_time(rows)
+
+
+def test_dask_gives_the_local_results(baseline, tmp_path):
+    pytest.importorskip("dask.distributed")
+    _, rows = baseline
+    sweep_file = write_sweep(tmp_path, GRID_AXES, GRID_SEEDS)
+    result = run_sweep(sweep_file, tmp_path / "out", executor="dask", workers=2)
+    assert without_wall_time(report.read_rows(result.episodes_csv)) == without_wall_time(rows)
+
+
+def test_killed_sweep_resumes_to_the_uninterrupted_result(baseline, tmp_path):
+    _, rows = baseline
+    sweep_file = write_sweep(tmp_path, GRID_AXES, GRID_SEEDS)
+    out = tmp_path / "out"
+    code = ("import sys; from pathlib import Path; from sumo_apf.sweep import run_sweep; "
+            "run_sweep(Path(sys.argv[1]), Path(sys.argv[2]), workers=1)")
+    proc = subprocess.Popen([sys.executable, "-c", code, str(sweep_file), str(out)],
+                            start_new_session=True, stderr=subprocess.DEVNULL)
+    episodes = out / "episodes.csv"
+    deadline = time.monotonic() + 120
+    while not (episodes.is_file() and report.read_rows(episodes)):
+        assert proc.poll() is None and time.monotonic() < deadline, "sweep ended before the kill"
+        time.sleep(0.02)
+    os.killpg(proc.pid, signal.SIGKILL)  # the sweep and its worker process, mid-run
+    proc.wait()
+    kept = report.read_rows(episodes)
+    assert 1 <= len(kept) < len(rows)
+    result = run_sweep(sweep_file, out, workers=2, resume=True)
+    assert (result.n_resumed, result.n_run) == (len(kept), len(rows) - len(kept))
+    resumed = report.read_rows(result.episodes_csv)
+    assert without_wall_time(resumed) == without_wall_time(rows)
+    # the episodes finished before the kill are kept as they were (their wall times too)
+    assert all(r in resumed for r in kept)
+
+
+def test_failing_episode_is_an_error_row_and_the_others_finish(tmp_path):
+    # step_s = 0.0004 s passes the scenario's validation (> 0, <= duration_s) but SUMO refuses
+    # to start ("the minimum step-length is 0.001"); one worker: the next episode runs in the
+    # process whose SUMO start failed
+    sweep_file = write_sweep(tmp_path, {"step_s": [0.0004, 0.05]}, 1, 'kind = "local"\nworkers = 1')
+    result = run_sweep(sweep_file, tmp_path / "out")
+    bad, good = report.read_rows(result.episodes_csv)
+    assert bad["status"] == "error" and "SUMO" in bad["error"] and "\n" not in bad["error"]
+    assert bad["min_ttc_s"] == "" and good["status"] in ("ok", "collision")
+    assert result.n_error == 1
+    summary = report.read_rows(result.summary_csv)
+    assert [(r["n"], r["n_error"]) for r in summary] == [("1", "1"), ("1", "0")]
+
+
+@pytest.mark.parametrize("axes, seeds, executor, scenario, fragment", [
+    ({"apf.no_such_gain": [1.0]}, 2, 'kind = "local"', "short.toml",
+     'axes: "apf.no_such_gain": unknown key'),
+    ({"traffic.nope": [1.0]}, 2, 'kind = "local"', "short.toml",
+     'axes: "traffic.nope": unknown key'),
+    ({FLOW: []}, 2, 'kind = "local"', "short.toml", f'axes: "{FLOW}": expected a non-empty list'),
+    ({FLOW: [300, 300]}, 2, 'kind = "local"', "short.toml", "duplicate value"),
+    ({FLOW: [300, -5]}, 2, 'kind = "local"', "short.toml",
+     "traffic.flow_vph_per_lane: must be >= 0"),
+    ({FLOW: [300]}, 2, 'kind = "threads"', "short.toml", "executor.kind: 'threads' is unknown"),
+    ({FLOW: [300]}, 2, 'workers = 0', "short.toml", "executor workers: expected an integer >= 1"),
+    ({FLOW: [300]}, 2, 'kind = "local"', "absent.toml", "scenario: file not found"),
+    ({FLOW: [300]}, 0, 'kind = "local"', "short.toml", "seeds: expected a count >= 1"),
+    ({FLOW: [300]}, [1, 1], 'kind = "local"', "short.toml", "seeds: duplicate seed"),
+    ({FLOW: [300]}, [-1], 'kind = "local"', "short.toml", "seeds: -1 is not an integer"),
+])
+def test_bad_sweep_file_is_input_error_and_writes_nothing(tmp_path, axes, seeds, executor,
+                                                          scenario, fragment):
+    sweep_file = write_sweep(tmp_path, axes, seeds, executor, scenario)
+    out = tmp_path / "out"
+    with pytest.raises(InputError) as err:
+        run_sweep(sweep_file, out)
+    message = str(err.value)
+    assert str(sweep_file) in message and fragment in message and "\n" not in message
+    assert not out.exists()
+
+
+def test_unknown_top_level_key_is_input_error(tmp_path):
+    sweep_file = write_sweep(tmp_path, {FLOW: [300]}, 2)
+    sweep_file.write_text("sedes = 3\n" + sweep_file.read_text())
+    with pytest.raises(InputError, match='unknown key "sedes"'):
+        load_sweep(sweep_file)
+
+
+def test_resume_refuses_another_sweeps_episodes(baseline, tmp_path):
+    result, _ = baseline
+    other = write_sweep(tmp_path, {"planner.kind": ["improved_apf"]}, 1)
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "episodes.csv").write_bytes(result.episodes_csv.read_bytes())
+    with pytest.raises(InputError, match="columns are not this sweep's"):
+        run_sweep(other, out, resume=True)
+    assert (out / "episodes.csv").read_bytes() == result.episodes_csv.read_bytes()
+
+
+def test_seeds_list_and_grid_order(tmp_path):
+    sweep = load_sweep(write_sweep(tmp_path, {FLOW: [300, 600], "planner.kind": ["sumo",
+                                                                              "improved_apf"]},
+                                   [7, 3]))
+    assert sweep.seeds == (7, 3)
+    assert sweep.points == ((300, "sumo"), (300, "improved_apf"), (600, "sumo"),
+                            (600, "improved_apf"))
+    assert sweep.labels[0] == ("short_overtake", "sumo")
