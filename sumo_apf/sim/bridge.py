@@ -269,7 +269,7 @@ class SumoBridge:
         except _SUMO_ERRORS as e:
             raise SumoError(f"ego {veh_id!r} rejected: {_one_line(e)}") from e
         self._ego_id = veh_id
-        self._stale, self._placed = True, False
+        self._stale = self._placed = True  # fresh results only after a step
 
     def add_background_traffic(self, flow_vph_per_lane: float, speed_mean_mps: float,
                                speed_std_mps: float, rng: np.random.Generator, duration_s: float,

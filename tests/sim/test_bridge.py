@@ -280,3 +280,19 @@ def test_background_inflow_enters_at_the_flow_rate() -> None:
     inflow = n - (len(placed) - 1)
     assert inflow == pytest.approx(2 * 1200.0 * 30.0 / 3600.0, rel=0.4)  # 20 requested
     assert entered == pytest.approx(inflow, abs=2)  # SUMO found room for (nearly) all
+
+
+def test_a_new_simulation_sees_none_of_the_previous_one() -> None:
+    """libsumo keeps subscription results across simulations of one process until a step: the
+    read-out at t = 0 must come from the new simulation only (ids and positions)."""
+    with SumoBridge(_config()) as b:
+        b.add_vehicle("old", 1, 120.0, 10.0, "car_const", constant=True)
+        b.add_ego("ego", 0, 100.0, 20.0, driven_by_sumo=False)
+        _drive_ego(b, 100.0, 20.0, 0.0, 5)
+    with SumoBridge(_config()) as b:
+        b.add_vehicle("new", 0, 150.0, 10.0, "car_const", constant=True)
+        b.add_ego("ego", 0, 100.0, 20.0, driven_by_sumo=False)
+        obstacles = b.obstacles()
+        assert [o.id for o in obstacles] == ["new"]
+        assert obstacles[0].x_m == pytest.approx(150.0)
+        assert b.ego_state_from_sumo().x_m == pytest.approx(100.0)

@@ -1,0 +1,103 @@
+"""Khatib's classic APF (Khatib 1986), eqs (9)-(12): the paper's baseline.
+
+U_att = 1/2 k_att rho_g^2 (9), U_rep = 1/2 k_rep (1/rho - 1/rho_0)^2 within rho_0 (10);
+F_att = k_att rho_g (11), F_rep = k_rep / rho^2 (1/rho - 1/rho_0) away from the obstacle (12). No road
+field, no safety distances, no decision: the goal is on the home lane's centre (as for the improved
+planner, ``goal_ahead_s`` of desired speed ahead), the mode is always LK.
+
+Target speed (the paper gives none; chosen): the desired speed scaled by the longitudinal force
+balance, v_d * clip(F_x / |F_att|, 0, 1) at the ego. Where the repulsion cancels the attraction
+(the local minimum the paper describes for its Scenario 2) the target speed is 0: the baseline
+stalls. Behind an obstacle that keeps moving the gap then reopens, and it settles following it at the
+gap where the balance gives the obstacle's speed (Scenario 2: about 12 m between centres, no
+overtaking). The path is the same roll-out of the resultant as the improved planner's
+(:mod:`sumo_apf.planner.path`), without its speed cap.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from sumo_apf.params import ApfParams, Params
+from sumo_apf.planner import attraction
+from sumo_apf.planner.obstacles import ObstacleArrays
+from sumo_apf.planner.path import PathLimits, drivable_band_m, roll_out, speed_profile
+from sumo_apf.planner.plan import LK, Plan
+from sumo_apf.planner.repulsion import MIN_DISTANCE_M
+from sumo_apf.snapshot import Snapshot
+
+
+def attractive_potential(rho_g_m, k_att: float):
+    """U_att = 1/2 k_att rho_g^2, eq (9)."""
+    return 0.5 * k_att * np.square(rho_g_m)  # eq (9)
+
+
+def repulsive_potential(rho_m, k_rep: float, rho0_m: float):
+    """U_rep = 1/2 k_rep (1/rho - 1/rho_0)^2 for rho <= rho_0, else 0, eq (10)."""
+    rho = np.maximum(rho_m, MIN_DISTANCE_M)
+    return np.where(rho <= rho0_m, 0.5 * k_rep * np.square(1.0 / rho - 1.0 / rho0_m), 0.0)  # eq (10)
+
+
+def repulsive_force(dx_m, dy_m, k_rep: float, rho0_m: float):
+    """F_rep of an obstacle at relative position (dx, dy) (obstacle minus robot), eq (12), as
+    (F_x, F_y), pointing away from the obstacle."""
+    rho = np.maximum(np.hypot(dx_m, dy_m), MIN_DISTANCE_M)
+    mag = np.where(rho <= rho0_m, k_rep / (rho * rho) * (1.0 / rho - 1.0 / rho0_m), 0.0)  # eq (12)
+    return -mag * dx_m / rho, -mag * dy_m / rho
+
+
+class ClassicField:
+    """The classic resultant F_att (11) + sum F_rep (12) for the path roll-out."""
+
+    def __init__(self, apf: ApfParams, obs: ObstacleArrays, goal_y_m: float, desired_speed_mps: float):
+        self._apf = apf
+        self._obs = obs
+        goal_ahead = attraction.goal_ahead_m(apf, desired_speed_mps)
+        k_att = apf.classic_k_att
+
+        def local_force(x_m: float, y_m: float, coupling: float) -> tuple[float, float]:
+            return attraction.attraction(x_m, y_m, x_m + goal_ahead, goal_y_m, k_att)  # eq (11)
+
+        self.local_force = local_force
+
+    def obstacle_force(self, x_m, y_m, vx_mps, vy_mps, t_s):
+        """sum_i F_rep^i (12) at the path points (the obstacles predicted at constant velocity)."""
+        ox, oy = self._obs.predicted(np.asarray(t_s, dtype=float))
+        fx, fy = repulsive_force(ox - np.asarray(x_m)[:, None], oy - np.asarray(y_m)[:, None],
+                                 self._apf.classic_k_rep, self._apf.classic_rho0_m)
+        return fx.sum(axis=-1), fy.sum(axis=-1), np.zeros(np.shape(x_m))
+
+
+class ClassicApfPlanner:
+    """Classic APF baseline with the planner interface: ``plan(snapshot) -> Plan``; stateless."""
+
+    def __init__(self, params: Params, dt_s: float):
+        if not dt_s > 0.0:
+            raise ValueError(f"dt_s must be positive, got {dt_s!r}")
+        self._p = params
+        self._dt = dt_s
+        self._limits = PathLimits.of(params)
+
+    def reset(self) -> None:
+        """Nothing to forget (stateless)."""
+
+    def plan(self, snap: Snapshot) -> Plan:
+        """The classic APF's path and target speed for one snapshot."""
+        p, road, ego = self._p, snap.road, snap.ego
+        v_d = snap.desired_speed_mps
+        goal_y = road.lane_centre_m(snap.home_lane)
+        field = ClassicField(p.apf, ObstacleArrays.of(snap.obstacles), goal_y, v_d)
+        att_x, att_y = field.local_force(ego.x_m, ego.y_m, 0.0)
+        rep_x, rep_y, _ = field.obstacle_force([ego.x_m], [ego.y_m], [0.0], [0.0], [0.0])
+        f_x = att_x + float(rep_x[0])
+        att = math.hypot(att_x, att_y)
+        scale = min(max(f_x / att, 0.0), 1.0) if att > 0.0 else 0.0
+        target = v_d * scale
+        n = p.mpc.n_p
+        speeds = speed_profile(ego.speed_mps, target, n, self._dt, p.vehicle.accel_max_mps2,
+                               p.vehicle.brake_max_mps2)
+        path = roll_out(field, ego, speeds, self._dt, drivable_band_m(road, p.vehicle.width_m), self._limits)
+        debug = {"F_att_x": att_x, "F_att_y": att_y, "F_rep_x": float(rep_x[0]), "F_rep_y": float(rep_y[0]),
+                 "F_x": f_x, "F_y": att_y + float(rep_y[0]), "speed_scale": scale}
+        return Plan(path.x_m, path.y_m, path.yaw_rad, target, LK, snap.home_lane, debug)

@@ -1,0 +1,60 @@
+"""Section II's feasibility test of a lane change into a lane: its neighbours F (nearest ahead) and
+R (nearest behind), their spacings S_f (6) and S_r (3), S_steer (7) and the conditions (1), (4).
+
+Documented choices:
+
+- S_f is taken at the ego's desired speed (the speed it drives at in the new lane, (44)); S_r at its
+  current speed. Scenario 3: v_e = 20, v_f = 18 m/s gives S_f = 21 m.
+- A gap is the longitudinal distance between the centres (Scenario 3's "distance between E and F",
+  20 m at the start); a vehicle exactly alongside counts as R.
+- A missing neighbour puts no condition and contributes 0 to S_steer (an empty lane: S_steer = 0).
+- |Delta L| <= d_0 counts as Delta L = 0: no lane change (see :mod:`sumo_apf.safety`).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from sumo_apf import safety
+from sumo_apf.params import SafetyParams
+from sumo_apf.planner.obstacles import ObstacleArrays
+from sumo_apf.snapshot import Road
+
+
+@dataclass(frozen=True)
+class LaneSpacing:
+    """The spacing test of one lane; gaps are inf and spacings 0 where a neighbour is missing."""
+    s_r_m: float
+    s_f_m: float
+    gap_r_m: float
+    gap_f_m: float
+    feasible: bool
+
+    @property
+    def s_steer_m(self) -> float:
+        """S_steer = max{S_r, S_f}, eq (7)."""
+        return safety.steer_spacing_m(self.s_r_m, self.s_f_m)
+
+
+NO_LANE = LaneSpacing(0.0, 0.0, math.inf, math.inf, False)  # no lane to change into
+
+
+def lane_spacing(obs: ObstacleArrays, lane: int, road: Road, ego_x_m: float, ego_vx_mps: float,
+                 desired_speed_mps: float, p: SafetyParams) -> LaneSpacing:
+    """The spacing test of a lane change into ``lane`` now, eqs (1)-(7)."""
+    front, rear = obs.neighbours(lane, road, ego_x_m)
+    s_f, gap_f, ok_f = 0.0, math.inf, True
+    if front is not None:
+        v_f = float(obs.vx_mps[front])
+        s_f = safety.front_spacing_m(desired_speed_mps, v_f, p)                    # eq (6)
+        gap_f = float(obs.x_m[front]) - ego_x_m
+        ok_f = safety.spacing_satisfied(gap_f, s_f, safety.front_displacement_gap_m(
+            desired_speed_mps, v_f, p), p)                                         # eq (4)
+    s_r, gap_r, ok_r = 0.0, math.inf, True
+    if rear is not None:
+        v_r = float(obs.vx_mps[rear])
+        s_r = safety.rear_spacing_m(v_r, ego_vx_mps, p)                            # eq (3)
+        gap_r = ego_x_m - float(obs.x_m[rear])
+        ok_r = safety.spacing_satisfied(gap_r, s_r, safety.rear_displacement_gap_m(
+            v_r, ego_vx_mps, p), p)                                                # eq (1)
+    return LaneSpacing(s_r, s_f, gap_r, gap_f, ok_f and ok_r)

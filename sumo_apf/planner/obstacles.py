@@ -1,0 +1,76 @@
+"""The other vehicles of a snapshot as arrays: lane membership, constant-velocity prediction, the
+neighbours in a lane and the vehicles a planned footprint would touch.
+
+A vehicle belongs to every lane its footprint overlaps laterally (a vehicle straddling a marking is in
+both lanes). Positions are centres, velocities earth-frame, the prediction constant-velocity.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from sumo_apf.footprint import half_extents
+from sumo_apf.snapshot import Obstacle, Road
+
+
+@dataclass(frozen=True)
+class ObstacleArrays:
+    """Column arrays (shape (n,)) of the obstacles' centre, velocity, heading, size and mass, and the
+    half sizes (along X, along Y) of their footprints' bounding boxes."""
+    x_m: np.ndarray
+    y_m: np.ndarray
+    vx_mps: np.ndarray
+    vy_mps: np.ndarray
+    yaw_rad: np.ndarray
+    length_m: np.ndarray
+    width_m: np.ndarray
+    mass_kg: np.ndarray
+    half_x_m: np.ndarray
+    half_y_m: np.ndarray
+
+    @classmethod
+    def of(cls, obstacles: tuple[Obstacle, ...]) -> ObstacleArrays:
+        """The arrays of a snapshot's obstacles."""
+        rows = np.array([(o.x_m, o.y_m, o.vx_mps, o.vy_mps, o.yaw_rad, o.length_m, o.width_m, o.mass_kg)
+                         for o in obstacles], dtype=float).reshape(len(obstacles), 8)
+        cols = rows.T
+        return cls(*cols, *half_extents(cols[4], cols[5], cols[6]))
+
+    @property
+    def n(self) -> int:
+        """Number of obstacles."""
+        return self.x_m.shape[0]
+
+    def predicted(self, t_s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Centres (X, Y) at times t (shape (K,)) under constant velocity, each of shape (K, n)."""
+        t = t_s[:, None]
+        return self.x_m + self.vx_mps * t, self.y_m + self.vy_mps * t
+
+    def in_lane(self, lane: int, road: Road) -> np.ndarray:
+        """Mask of the obstacles whose footprint overlaps the lane laterally."""
+        lo = road.y_right_m + lane * road.lane_width_m
+        return (self.y_m + self.half_y_m > lo) & (self.y_m - self.half_y_m < lo + road.lane_width_m)
+
+    def neighbours(self, lane: int, road: Road, x_m: float) -> tuple[int | None, int | None]:
+        """Indices of the nearest obstacle of the lane ahead of X (centre strictly ahead: F) and
+        the nearest at or behind it (R); None where there is none."""
+        mask = self.in_lane(lane, road)
+        dx = self.x_m - x_m
+        ahead = np.flatnonzero(mask & (dx > 0.0))
+        behind = np.flatnonzero(mask & (dx <= 0.0))
+        front = int(ahead[np.argmin(dx[ahead])]) if ahead.size else None
+        rear = int(behind[np.argmax(dx[behind])]) if behind.size else None
+        return front, rear
+
+
+def touched_ahead(obs: ObstacleArrays, x_m: np.ndarray, y_m: np.ndarray, yaw_rad: np.ndarray,
+                  t_s: np.ndarray, length_m: float, width_m: float) -> np.ndarray:
+    """Mask of the obstacles ahead of the path's first point that the ego's footprint, moved along the
+    path (points x, y, yaw at times t), overlaps at some point after the first (bounding boxes of the
+    oriented footprints; obstacles predicted at constant velocity)."""
+    ox, oy = obs.predicted(t_s[1:])
+    ehx, ehy = half_extents(yaw_rad[1:, None], length_m, width_m)
+    touch = ((np.abs(ox - x_m[1:, None]) <= ehx + obs.half_x_m)
+             & (np.abs(oy - y_m[1:, None]) <= ehy + obs.half_y_m)).any(axis=0)
+    return touch & (obs.x_m > x_m[0])

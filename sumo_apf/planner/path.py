@@ -1,0 +1,156 @@
+"""The reference path over the MPC horizon: the resultant force (32) rolled forward N_p steps.
+
+Longitudinally the path point moves at a speed profile that goes from the ego's speed to the target
+speed at the vehicle's acceleration / braking limits. Laterally it moves along the resultant's
+direction: lateral velocity v_Y = v F_Y / |F|, bounded so that the heading stays within
+``heading_max_rad`` and the lateral acceleration within ``ay_max_mps2`` (starting from the ego's
+lateral velocity, so the path is C1 and trackable) and |v_Y| <= v; the rest of the speed goes
+along X (the path's speed is the profile's). The lateral position stays in the drivable band (the
+footprint on the road): the lateral velocity towards an edge is capped by the discrete braking curve
+n a_max dt, n the largest integer with n (n + 1) / 2 a_max dt^2 within the distance left, so the
+path stops at the edge within the lateral acceleration bound. The heading at point k is that of the
+velocity the path arrives there with (so a vehicle placed on point k with that heading starts the
+next roll-out from the same lateral velocity, and the lateral acceleration bound holds across
+re-plans); index 0 is the ego's pose.
+
+The field has two parts (see :class:`Field`): one evaluated point by point in the roll-out (road and
+attraction: cheap, strongly Y-dependent), one vectorised over the whole horizon (the obstacles,
+predicted at constant velocity). The obstacle part is evaluated on the previous pass's path: a
+first pass without it, then ``OBSTACLE_PASSES`` passes, each with the obstacle forces of the path
+of the pass before (a Picard iteration; skipped where no obstacle acts on the path).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Protocol
+
+import numpy as np
+
+from sumo_apf.params import Params
+from sumo_apf.snapshot import Road
+from sumo_apf.vehicle.state import EgoState
+
+OBSTACLE_PASSES = 1  # Picard passes of the obstacle forces (numerical method, not a tunable)
+G_MPS2 = 9.80665     # standard gravity
+
+
+class Field(Protocol):
+    """A potential-field planner's force, in two parts."""
+
+    def local_force(self, x_m: float, y_m: float, coupling: float) -> tuple[float, float]:
+        """The point-wise part (road, attraction) at (x, y); ``coupling`` is the per-point value the
+        obstacle part hands over (the improved APF: the relative speed of eq (31))."""
+
+    def obstacle_force(self, x_m: np.ndarray, y_m: np.ndarray, vx_mps: np.ndarray, vy_mps: np.ndarray,
+                       t_s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The obstacles' part at the path points (ego at (x, y) with velocity (vx, vy) at time t):
+        (F_x, F_y, coupling), each of shape (K,)."""
+
+
+@dataclass(frozen=True)
+class PathLimits:
+    """Bounds of the rolled-out path: heading and lateral acceleration."""
+    heading_max_rad: float
+    ay_max_mps2: float
+
+    @classmethod
+    def of(cls, params: Params) -> PathLimits:
+        """From ``apf.path_heading_max_deg`` (default 6 deg, the paper's Scenario 1 yaw envelope) and
+        ``apf.path_ay_max_g`` (default 0.1 g: the lateral MPC tracking the path peaks at about 1.6
+        times the path's lateral acceleration, so 0.1 g gives the paper's Scenario 1 envelope, 0.2 g
+        and 1 deg of steering, in the closed loop)."""
+        return cls(math.radians(params.apf.path_heading_max_deg),
+                   params.apf.path_ay_max_g * G_MPS2)
+
+
+def drivable_band_m(road: Road, width_m: float) -> tuple[float, float]:
+    """The lateral positions of a centre whose footprint (heading along the road) is on the road."""
+    return road.y_right_m + 0.5 * width_m, road.y_left_m - 0.5 * width_m
+
+
+@dataclass(frozen=True)
+class Path:
+    """Points 0..N_p of a planned path: position, heading and the path velocity (earth frame)."""
+    x_m: np.ndarray
+    y_m: np.ndarray
+    yaw_rad: np.ndarray
+    vx_mps: np.ndarray
+    vy_mps: np.ndarray
+
+
+def speed_profile(v0_mps: float, target_mps: float, n: int, dt_s: float, accel_mps2: float,
+                  brake_mps2: float) -> np.ndarray:
+    """Speeds at points 0..n: from v0 towards the target at the acceleration / braking limit."""
+    t = np.arange(n + 1) * dt_s
+    if target_mps >= v0_mps:
+        return np.minimum(v0_mps + accel_mps2 * t, target_mps)
+    return np.maximum(v0_mps - brake_mps2 * t, target_mps)
+
+
+def _stopping_speed(room_m: float, dv_mps: float, stop_steps: float) -> float:
+    """The largest speed n dv that stops within ``room_m`` decelerating dv per step:
+    n (n + 1) / 2 dv dt <= room, with ``stop_steps`` = 2 / (dv dt)."""
+    return dv_mps * math.floor(math.sqrt(0.25 + stop_steps * room_m) - 0.5) if room_m > 0.0 else 0.0
+
+
+def _integrate(field: Field, x0: float, y0: float, vy0: float, speeds: list[float], dt_s: float,
+               bounds: tuple[float, float, float, float], fx_obs: list[float], fy_obs: list[float],
+               coupling: list[float]) -> tuple[list[float], list[float], list[float], list[float]]:
+    """One roll-out pass with fixed obstacle forces; returns x, y, vx, vy at points 0..n."""
+    y_lo, y_hi, sin_max, dvy_max = bounds
+    stop_steps = 2.0 / (dvy_max * dt_s) if dvy_max > 0.0 else math.inf  # 2 / (a dt^2)
+    local_force = field.local_force
+    x, y, vy = x0, y0, vy0
+    xs, ys, vys = [x], [y], [vy]
+    vxs = [math.sqrt(max(speeds[0] * speeds[0] - vy * vy, 0.0))]
+    for k in range(len(speeds) - 1):
+        fx, fy = local_force(x, y, coupling[k])
+        fx += fx_obs[k]
+        fy += fy_obs[k]                                       # eq (32): the resultant at point k
+        v = 0.5 * (speeds[k] + speeds[k + 1])
+        f = math.hypot(fx, fy)
+        vy_cap = v * sin_max                                  # heading bound
+        vy_want = v * fy / f if f > 0.0 else 0.0
+        vy_want = vy_cap if vy_want > vy_cap else (-vy_cap if vy_want < -vy_cap else vy_want)
+        vy_hi = _stopping_speed(y_hi - y, dvy_max, stop_steps)  # stop before the band's edges
+        vy_lo = -_stopping_speed(y - y_lo, dvy_max, stop_steps)
+        vy_want = vy_hi if vy_want > vy_hi else (vy_lo if vy_want < vy_lo else vy_want)
+        lo, hi = vy - dvy_max, vy + dvy_max                   # lateral acceleration bound
+        vy = hi if vy_want > hi else (lo if vy_want < lo else vy_want)
+        vy = v if vy > v else (-v if vy < -v else vy)
+        vx2 = v * v - vy * vy
+        vx = math.sqrt(vx2) if vx2 > 0.0 else 0.0
+        y_new = y + vy * dt_s
+        if not y_lo <= y_new <= y_hi:                         # keep the footprint on the road
+            y_new = y_hi if y_new > y_hi else y_lo
+            vy = (y_new - y) / dt_s
+        x, y = x + vx * dt_s, y_new
+        xs.append(x)
+        ys.append(y)
+        vxs.append(vx)
+        vys.append(vy)
+    return xs, ys, vxs, vys
+
+
+def roll_out(field: Field, ego: EgoState, speeds_mps: np.ndarray, dt_s: float,
+             band_m: tuple[float, float], limits: PathLimits) -> Path:
+    """The path of the resultant force from the ego's pose, eq (32) rolled over the horizon: points
+    0..n for the n + 1 speeds, ``band_m`` the drivable band of :func:`drivable_band_m`."""
+    start = (ego.x_m, ego.y_m, ego.earth_velocity[1])
+    n = speeds_mps.shape[0] - 1
+    t = np.arange(n + 1) * dt_s
+    bounds = (band_m[0], band_m[1], math.sin(limits.heading_max_rad), limits.ay_max_mps2 * dt_s)
+    speeds = speeds_mps.tolist()
+    zero = [0.0] * (n + 1)
+    xs, ys, vxs, vys = _integrate(field, *start, speeds, dt_s, bounds, zero, zero, zero)
+    for _ in range(OBSTACLE_PASSES):
+        fx, fy, coupling = field.obstacle_force(np.array(xs), np.array(ys), np.array(vxs), np.array(vys), t)
+        if not (fx.any() or fy.any() or coupling.any()):
+            break
+        xs, ys, vxs, vys = _integrate(field, *start, speeds, dt_s, bounds, fx.tolist(), fy.tolist(),
+                                      coupling.tolist())
+    vxs, vys = np.array(vxs), np.array(vys)
+    yaw = np.where(np.hypot(vxs, vys) > 0.0, np.arctan2(vys, vxs), ego.yaw_rad)
+    yaw[0] = ego.yaw_rad
+    return Path(np.array(xs), np.array(ys), yaw, vxs, vys)

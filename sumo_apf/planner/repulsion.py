@@ -1,0 +1,53 @@
+"""Improved repulsion, eqs (23)-(28): the threat level of an obstacle, its position repulsion and its
+speed repulsion.
+
+T_l = lambda m_ob w_ob e^{|v|} inside the influence range (23); the position repulsion
+k_rp |v| cos(beta) T_l (1/d - 1/r) (-d/|d|) acts while the obstacle closes in (cos beta > 0) (24),
+(25); the speed repulsion k_rv |v| T_l (1/d - 1/r) (-v/|v|) (26), (27); their sum is (28).
+
+Conventions and documented choices:
+
+- d = obstacle minus ego position, v = ego minus obstacle velocity (so cos beta > 0 while closing).
+- (27) and (28) disagree on the sign of the speed term; the text says it "is opposite to the
+  relative speed vector and decelerates the ego vehicle", so both use -v/|v|: it opposes the ego's
+  closing velocity. Written as |v| cos(beta) d/|d| = (d . v) d/|d|^2 and |v| v/|v| = v, neither
+  term divides by |v|, so zero relative speed is regular.
+- The exponent of (23) takes |v| in m/s (Table 1's lambda = 1.18e-8 implies it); it is capped at
+  ``THREAT_EXPONENT_CAP`` (|v| = 60 m/s, 216 km/h, beyond any closing speed on the road) to keep the
+  force finite in floating point. d is floored at ``MIN_DISTANCE_M`` (coincident centres).
+
+Vectorised: array arguments broadcast. Reference: the paper, Section III, "Improved repulsion".
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from sumo_apf.params import ApfParams
+
+THREAT_EXPONENT_CAP = 60.0  # cap of |v| in e^{|v|} (numerical guard, not a tunable)
+MIN_DISTANCE_M = 1e-3       # floor of d in 1/d (numerical guard, not a tunable)
+
+
+def threat_level(d_m, r_m, v_rel_mps, mass_kg, width_m, apf: ApfParams):
+    """T_l = lambda m_ob w_ob e^{|v|} where d < r, else 0, eq (23)."""
+    t = apf.risk_lambda * mass_kg * width_m * np.exp(np.minimum(np.abs(v_rel_mps), THREAT_EXPONENT_CAP))
+    return np.where(d_m < r_m, t, 0.0)  # eq (23)
+
+
+def repulsion_parts(dx_m, dy_m, rvx_mps, rvy_mps, r_m, threat, apf: ApfParams):
+    """Position repulsion (25) and speed repulsion (27) of an obstacle on the ego, as
+    (pos_x, pos_y, speed_x, speed_y); ``threat`` is T_l (23), dx/dy the relative position, rv the
+    relative velocity, r the influence range."""
+    d = np.maximum(np.hypot(dx_m, dy_m), MIN_DISTANCE_M)
+    inside = d < r_m
+    reach = np.where(inside, threat * (1.0 / d - 1.0 / np.where(inside, r_m, 1.0)), 0.0)
+    closing = np.maximum(dx_m * rvx_mps + dy_m * rvy_mps, 0.0)  # |v| |d| cos(beta) where cos(beta) > 0
+    pos = -apf.k_rp * reach * closing / (d * d)  # eqs (24), (25): k_rp |v| cos(beta) T_l (1/d - 1/r) (-d/|d|)
+    spd = -apf.k_rv * reach                      # eqs (26), (27): k_rv |v| T_l (1/d - 1/r) (-v/|v|)
+    return pos * dx_m, pos * dy_m, spd * rvx_mps, spd * rvy_mps
+
+
+def repulsive_force(dx_m, dy_m, rvx_mps, rvy_mps, r_m, threat, apf: ApfParams):
+    """Total repulsion F_rep^i = (25) + (27) of an obstacle on the ego, eq (28), as (F_x, F_y)."""
+    px, py, sx, sy = repulsion_parts(dx_m, dy_m, rvx_mps, rvy_mps, r_m, threat, apf)
+    return px + sx, py + sy  # eq (28)

@@ -1,0 +1,67 @@
+"""Section II's lane-change feasibility test into a lane, eqs (1)-(7), on the paper's scenarios
+(ego at x = 0, 20 m/s, desired speed 20 m/s)."""
+import math
+
+import pytest
+
+from sumo_apf.params import Params
+from sumo_apf.planner.lane_check import lane_spacing
+from sumo_apf.planner.obstacles import ObstacleArrays
+from sumo_apf.snapshot import Obstacle, Road
+
+P = Params().safety
+ROAD = Road()
+
+
+def car(x_m, lane, speed_mps):
+    return Obstacle("c", x_m, ROAD.lane_centre_m(lane), speed_mps, 0.0, 4.5, 1.8, 1270.0)
+
+
+def check(cars, ego_vx=20.0):
+    return lane_spacing(ObstacleArrays.of(tuple(cars)), 1, ROAD, 0.0, ego_vx, 20.0, P)
+
+
+def test_empty_lane_is_feasible_with_zero_steer_spacing():
+    s = check([car(50.0, 0, 10.0)])  # Scenario 1: OB is in the other lane
+    assert s.feasible and s.s_steer_m == 0.0 and math.isinf(s.gap_f_m) and math.isinf(s.gap_r_m)
+
+
+def test_scenario3_front_vehicle_20_m_ahead_is_too_close_22_m_is_enough():
+    s = check([car(20.0, 1, 18.0)])
+    assert s.s_f_m == pytest.approx(21.0) and s.s_steer_m == pytest.approx(21.0)  # eqs (6), (7)
+    assert not s.feasible                                                          # eq (4): 20 < 21
+    assert check([car(22.0, 1, 18.0)]).feasible
+
+
+def test_front_spacing_is_taken_at_the_desired_speed():
+    # Scenario 3 while E brakes behind OB (12 m/s): S_f stays at the desired 20 m/s, 21 m
+    s = check([car(22.0, 1, 18.0)], ego_vx=12.0)
+    assert s.s_f_m == pytest.approx(21.0) and s.feasible
+
+
+def test_scenario2_vehicle_alongside_blocks_the_lane_change():
+    s = check([car(0.0, 1, 10.0)])  # alongside counts as R: S_r = 20.14 m (eq (3) braking branch)
+    assert s.s_r_m == pytest.approx(20.1408, abs=1e-4) and not s.feasible
+
+
+def test_rear_vehicle_far_enough_behind_is_feasible_unless_delta_l_is_zero():
+    assert check([car(-25.0, 1, 10.0)]).feasible                  # 25 > 20.14, Delta L_1 = -25
+    assert not check([car(-25.0, 1, 10.0)], ego_vx=10.0).feasible  # same speed: Delta L_1 = 0
+    # R 0.2 m/s faster: (3) top branch gives only 0.5 + 8 = 8.5 m, but |Delta L_1| <= d_0
+    assert not check([car(-25.0, 1, 10.0)], ego_vx=9.8).feasible
+
+
+def test_fast_rear_vehicle_needs_its_closing_distance():
+    s = check([car(-30.0, 1, 25.0)])  # eq (3) top: (25 - 20) * 2.5 + 25 * 0.8 = 32.5 > 30
+    assert s.s_r_m == pytest.approx(32.5) and not s.feasible
+
+
+def test_both_neighbours_must_pass():
+    s = check([car(30.0, 1, 18.0), car(-10.0, 1, 10.0)])
+    assert s.gap_f_m == pytest.approx(30.0) and s.gap_r_m == pytest.approx(10.0)
+    assert s.s_steer_m == pytest.approx(21.0) and not s.feasible  # R: 10 < 20.14
+
+
+def test_a_vehicle_straddling_the_marking_counts_in_the_lane():
+    straddling = Obstacle("c", 10.0, 0.5, 18.0, 0.0, 4.5, 1.8, 1270.0)  # footprint y in [-0.4, 1.4]
+    assert check([straddling]).gap_f_m == pytest.approx(10.0)
