@@ -41,11 +41,14 @@ class BenchSize:
     duration_s: float
     fuzzy_points: int
     sweep_seeds: int
+    sweep_duration_s: float
     rss_episodes: int
 
 
-FULL = BenchSize(repeats=5, duration_s=20.0, fuzzy_points=1000, sweep_seeds=8, rss_episodes=100)
-QUICK = BenchSize(repeats=2, duration_s=10.0, fuzzy_points=1000, sweep_seeds=4, rss_episodes=10)
+FULL = BenchSize(repeats=5, duration_s=20.0, fuzzy_points=1000, sweep_seeds=16,
+                 sweep_duration_s=20.0, rss_episodes=100)
+QUICK = BenchSize(repeats=2, duration_s=10.0, fuzzy_points=1000, sweep_seeds=4,
+                  sweep_duration_s=10.0, rss_episodes=10)
 
 
 def bench_scenario(duration_s: float) -> Scenario:
@@ -103,7 +106,9 @@ def fuzzy_rows(size: BenchSize) -> list[tuple]:
 
 
 def sweep_rows(size: BenchSize) -> list[tuple]:
-    """Wall time of one small sweep on 1 worker over the same sweep on 2 (1, 2, 2, 1: medians)."""
+    """Wall time of one sweep on 1 worker over the same sweep on 2 (1, 2, 2, 1: medians). Each
+    sweep pays a fixed ~2-3 s (worker start-up, summary and figures) that does not parallelise, so
+    only the full bench's sweep (32 episodes of 20 s) is long enough for the speed-up to show."""
     from sumo_apf.sweep import run_sweep
 
     with tempfile.TemporaryDirectory() as tmp:
@@ -114,7 +119,7 @@ def sweep_rows(size: BenchSize) -> list[tuple]:
             seeds = {size.sweep_seeds}
             [axes]
             "traffic.flow_vph_per_lane" = [600, 1200]
-            "duration_s" = [10.0]
+            "duration_s" = [{size.sweep_duration_s}]
             [executor]
             kind = "local"
         """))

@@ -30,6 +30,9 @@ from typing import Any, Protocol
 from sumo_apf.errors import InputError
 
 EXECUTOR_KINDS: tuple[str, ...] = ("local", "dask")
+#: One BLAS/OpenMP thread per worker process (what Dask's nanny sets for its workers too): the
+#: episode's small matrices gain nothing from threads, and N workers x N threads oversubscribe.
+_WORKER_ENV = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
 
 
 @dataclass(frozen=True)
@@ -81,6 +84,9 @@ class LocalExecutor:
         self._pool: ProcessPoolExecutor | None = None
 
     def __enter__(self) -> LocalExecutor:
+        # workers are spawned on demand and inherit the environment: keep it set while open
+        self._saved_env = {k: os.environ.get(k) for k in _WORKER_ENV}
+        os.environ.update(_WORKER_ENV)
         self._pool = self._new_pool()
         return self
 
@@ -88,6 +94,11 @@ class LocalExecutor:
         if self._pool is not None:
             self._pool.shutdown(wait=True, cancel_futures=True)
             self._pool = None
+        for key, value in self._saved_env.items():
+            if value is None:
+                os.environ.pop(key, None)
+            else:
+                os.environ[key] = value
 
     def _new_pool(self) -> ProcessPoolExecutor:
         return ProcessPoolExecutor(max_workers=self.workers, mp_context=self._context)

@@ -22,7 +22,7 @@ from collections.abc import Mapping, Sequence
 from typing import Any
 
 import numpy as np
-from scipy import stats
+from scipy import special
 
 CONFIDENCE: float = 0.95  # the level of every interval here (a convention, not a tunable)
 
@@ -49,14 +49,14 @@ def t_halfwidth(values: Sequence[float]) -> float:
     if k < 2:
         return math.nan
     s = float(np.std(values, ddof=1))
-    return float(stats.t.ppf(0.5 + CONFIDENCE / 2, k - 1)) * s / math.sqrt(k)
+    return float(special.stdtrit(k - 1, 0.5 + CONFIDENCE / 2)) * s / math.sqrt(k)
 
 
 def wilson_interval(successes: int, n: int) -> tuple[float, float]:
     """The 95 % Wilson score interval of a proportion ``successes / n`` (NaNs for n = 0)."""
     if n == 0:
         return math.nan, math.nan
-    z = float(stats.norm.ppf(0.5 + CONFIDENCE / 2))
+    z = float(special.ndtri(0.5 + CONFIDENCE / 2))
     p = successes / n
     denom = 1.0 + z * z / n
     centre = (p + z * z / (2 * n)) / denom
