@@ -97,7 +97,7 @@ def closed_loop_rows(size: BenchSize, seed: int = 0) -> tuple[list[tuple], dict[
 def fuzzy_rows(size: BenchSize) -> list[tuple]:
     """The compiled fuzzy surface against scikit-fuzzy."""
     r = compare_surrogate(Params(), n_points=size.fuzzy_points, seed=0)
-    note = f"{size.fuzzy_points} random (e, e_c) points"
+    note = f"error over {size.fuzzy_points} random (e, e_c) points, compute() timed on 50"
     return [("fuzzy_surrogate_us", r["surrogate_us"], "us", note),
             ("fuzzy_skfuzzy_us", r["skfuzzy_us"], "us", note + "; ControlSystemSimulation.compute()"),
             ("fuzzy_speedup", r["speedup"], "ratio", note),
@@ -130,7 +130,7 @@ def sweep_rows(size: BenchSize) -> list[tuple]:
             walls[workers].append(time.perf_counter() - t0)
     one, two = statistics.median(walls[1]), statistics.median(walls[2])
     return [("sweep_speedup_2_workers", one / two, "ratio",
-             f"{4 * size.sweep_seeds} episodes; 1 worker {one:.1f} s, 2 workers {two:.1f} s")]
+             f"{2 * size.sweep_seeds} episodes of {size.sweep_duration_s:g} s; 1 worker {one:.1f} s, 2 workers {two:.1f} s")]
 
 
 def _rss_mb() -> float:

@@ -1,4 +1,4 @@
-"""The ``sumo-apf`` command line (CONTRACT.md): scenario, sweep, bench, gui.
+"""The ``sumo-apf`` command line (CONTRACT.md): scenario, sweep, bench, gui (and params).
 
 Exit codes: 0 success (a collision is a result), 2 bad input (one line on stderr naming the file,
 the key and what is wrong; nothing written), 1 an internal error.
@@ -74,6 +74,16 @@ def _cmd_bench(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_params(args: argparse.Namespace) -> int:
+    from sumo_apf.params import describe
+
+    print("| key | default | unit | equation | meaning |")
+    print("|---|---|---|---|---|")
+    for r in describe():
+        print(f"| `{r['key']}` | {r['default']:g} | {r['unit']} | {r['eq']} | {r['doc']} |")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of every command."""
     parser = _Parser(prog="sumo-apf", description=__doc__.splitlines()[0])
@@ -108,6 +118,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--quick", action="store_true", help="a shorter run (about a minute)")
     p.add_argument("--out", type=Path, help="output directory (default results/bench/)")
     p.set_defaults(run=_cmd_bench)
+
+    p = sub.add_parser("params", help="list every parameter: dotted key, default, unit, equation")
+    p.set_defaults(run=_cmd_params)
     return parser
 
 

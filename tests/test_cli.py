@@ -33,3 +33,11 @@ def test_console_script_exit_code_2():
     proc = subprocess.run([sys.executable, "-m", "sumo_apf.cli", "scenario", "absent.toml"],
                           capture_output=True, text=True)
     assert proc.returncode == 2 and "Traceback" not in proc.stderr
+
+
+def test_params_lists_every_key(capsys):
+    from sumo_apf.params import known_keys
+
+    assert main(["params"]) == 0
+    out = capsys.readouterr().out
+    assert all(f"`{key}`" in out for key in known_keys())
