@@ -12,8 +12,8 @@ a vehicle ahead (predicted at constant velocity), the target speed is capped at 
 and the path is planned again at the capped speed (a lane change that has not yet cleared a slower
 vehicle does not rear-end it).
 
-Parameters not in the paper (read with defaults until :mod:`sumo_apf.params` has them): the path
-limits of :class:`sumo_apf.planner.path.PathLimits`.
+Parameters not in the paper: the path limits ``apf.path_heading_max_deg`` and ``apf.path_ay_max_g``
+(:class:`sumo_apf.planner.path.PathLimits`).
 """
 from __future__ import annotations
 

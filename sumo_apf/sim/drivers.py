@@ -13,6 +13,7 @@ from sumo_apf.planner.classic_apf import ClassicApfPlanner
 from sumo_apf.planner.improved_apf import ImprovedApfPlanner
 from sumo_apf.planner.plan import LC, LK
 from sumo_apf.sim.bridge import SumoBridge
+from sumo_apf.sim.stopwatch import Stopwatch
 from sumo_apf.snapshot import Road, Snapshot
 from sumo_apf.vehicle.dynamics import BicycleModel
 from sumo_apf.vehicle.state import EgoState
@@ -40,7 +41,7 @@ class Decision:
 class StackDriver:
     """The paper's stack: improved (or classic) APF planner, lateral MPC, fuzzy-PID, 3-DOF model."""
 
-    def __init__(self, params: Params, planner_kind: str, dt_s: float, watch) -> None:
+    def __init__(self, params: Params, planner_kind: str, dt_s: float, watch: Stopwatch) -> None:
         planner_cls = ImprovedApfPlanner if planner_kind == "improved_apf" else ClassicApfPlanner
         self.planner = planner_cls(params, dt_s)
         self.mpc = LateralMpc(params, dt_s)
@@ -60,8 +61,8 @@ class StackDriver:
         ax, ay = self.model.accelerations(snap.ego, steer)
         return Decision(steer_rad=steer, ax_mps2=ax, ay_mps2=ay, ref_x_m=float(plan.x_m[1]),
                         ref_y_m=float(plan.y_m[1]), target_speed_mps=plan.target_speed_mps,
-                        mode=plan.mode, accel_demand_mps2=accel, mpc_status=str(_get(mpc_debug, "status")),
-                        mpc_solve_ms=float(_get(mpc_debug, "solve_ms")),
+                        mode=plan.mode, accel_demand_mps2=accel, mpc_status=mpc_debug.status,
+                        mpc_solve_ms=mpc_debug.solve_ms,
                         force_y_n=float(plan.debug.get("F_y", math.nan)))
 
     def advance(self, ego: EgoState, decision: Decision, bridge: SumoBridge) -> EgoState:
@@ -77,7 +78,7 @@ class StackDriver:
 class SumoDriver:
     """SUMO's own driver models drive the ego (the ``sumo`` baseline), recorded like ours."""
 
-    def __init__(self, params: Params, road: Road, dt_s: float, watch) -> None:
+    def __init__(self, params: Params, road: Road, dt_s: float, watch: Stopwatch) -> None:
         self.road = road
         self.dt_s = dt_s
         self.wheelbase_m = params.vehicle.wheelbase_m
@@ -105,12 +106,8 @@ class SumoDriver:
         return bridge.ego_state_from_sumo()
 
 
-def _get(debug, name: str):
-    """A field of a controller's debug record (dataclass or dict)."""
-    return debug[name] if isinstance(debug, dict) else getattr(debug, name)
-
-
-def make_driver(params: Params, planner_kind: str, road: Road, dt_s: float, watch):
+def make_driver(params: Params, planner_kind: str, road: Road, dt_s: float,
+                watch: Stopwatch) -> StackDriver | SumoDriver:
     """The driver for a scenario's ``planner.kind``."""
     if planner_kind == "sumo":
         return SumoDriver(params, road, dt_s, watch)
