@@ -206,7 +206,6 @@ def parse_scenario(raw: dict[str, Any], path: Path) -> Scenario:
 
     actors = tuple(_actor(src, i, a, n_lanes) for i, a in enumerate(top.get("actors", [])))
     _check_ids(src, actors)
-    _check_placement(src, ego, actors, net.length_m)
 
     traffic = TrafficSpec(**_table(src, "traffic.", top.get("traffic", {}), _TRAFFIC))
     for key in ("flow_vph_per_lane", "speed_kmh", "speed_std_kmh", "clear_m"):
@@ -224,6 +223,7 @@ def parse_scenario(raw: dict[str, Any], path: Path) -> Scenario:
         params = build_params(top.get("params", {}))
     except ParamError as err:
         raise InputError(f"{src}: {err}") from None
+    _check_placement(src, ego, actors, params.vehicle.length_m, net.length_m)
     if params.mpc.n_p * top["step_s"] > top["duration_s"] + 60.0:
         raise InputError(f"{src}: mpc.n_p: horizon longer than the episode")
     return Scenario(name=top["name"], path=path, duration_s=top["duration_s"],
@@ -270,10 +270,9 @@ def _check_ids(src: str, actors: tuple[ActorSpec, ...]) -> None:
         seen.add(a.id)
 
 
-def _check_placement(src: str, ego: EgoSpec, actors: tuple[ActorSpec, ...],
+def _check_placement(src: str, ego: EgoSpec, actors: tuple[ActorSpec, ...], ego_len: float,
                      road_length_m: float) -> None:
     """Every vehicle on the road at t = 0 and no two overlapping (for any draw of the ranges)."""
-    ego_len = Params().vehicle.length_m
     spans = [("ego", ego.lane, ego.start_m, ego.start_m, ego_len)]
     spans += [(a.id, a.lane, ego.start_m + a.offset_m[0], ego.start_m + a.offset_m[1], a.length_m)
               for a in actors]

@@ -98,3 +98,10 @@ def test_is_valid_key():
         assert is_valid_key(key), key
     for key in ("traffic.flow", "apf.nope", "colour", "ego", "actors.OB"):
         assert not is_valid_key(key), key
+
+
+def test_overlap_check_uses_the_scenarios_own_ego_length(tmp_path):
+    path = write(tmp_path, BASE.replace("offset_m = 50.0", "offset_m = 6.0"))
+    load_scenario(path)  # 4.5 m cars 6 m apart: no overlap
+    with pytest.raises(InputError, match="'OB' overlaps 'ego'"):
+        load_scenario(path, {"vehicle.length_m": 9.0})
