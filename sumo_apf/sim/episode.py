@@ -139,7 +139,7 @@ def simulate(scenario: Scenario, seed: int, keep_tables: bool = True,
     centre_ahead_m = vp.a_m + vp.front_overhang_m - 0.5 * vp.length_m  # CG -> footprint centre
     watch = Stopwatch(profile_s)
     rec = _Recorder(scenario.n_steps, keep_tables, params.metrics.actors_radius_m)
-    status, error, ssm_ttc = "ok", "", None
+    error, ssm_ttc = None, None
     config = BridgeConfig.from_params(params, dt, seed, gui=gui)
     try:
         with SumoBridge(config) as bridge:
@@ -172,16 +172,15 @@ def simulate(scenario: Scenario, seed: int, keep_tables: bool = True,
                 rec.add(t, ego, decision, road.lane_of(ego.y_m))
                 rec.add_actors(t, ego, bridge.vehicles() if keep_tables else [])
                 watch.lap("record")
-                if hit:
-                    status = "collision"
+                if hit:  # the episode ends; episode_row reports status "collision"
                     break
                 if not road.y_right_m <= ego.y_m <= road.y_left_m:
                     raise EgoLeftRoad(f"ego left the road at t = {t:.2f} s (y = {ego.y_m:.2f} m)")
                 ego = driver.advance(ego, decision, bridge)
             ssm_ttc = bridge.ssm_min_ttc_s()
     except (SumoError, EgoLeftRoad) as err:
-        status, error = "error", str(err)
-    return _result(scenario, seed, rec, status, error, ssm_ttc, dt, net.length_m, road.n_lanes,
+        error = str(err)
+    return _result(scenario, seed, rec, error, ssm_ttc, dt, net.length_m, road.n_lanes,
                    time.perf_counter() - wall0, keep_tables)
 
 
@@ -212,13 +211,15 @@ def _setup(bridge: SumoBridge, scenario: Scenario, rng: np.random.Generator, roa
                     vx_mps=spec.speed_kmh / 3.6)
 
 
-def _result(scenario: Scenario, seed: int, rec: _Recorder, status: str, error: str,
+def _result(scenario: Scenario, seed: int, rec: _Recorder, error: str | None,
             ssm_ttc: float | None, dt: float, road_length_m: float, n_lanes: int, wall_s: float,
             keep_tables: bool) -> EpisodeResult:
-    """The metrics row (and tables) of a finished loop."""
+    """The metrics row (and tables) of a finished loop; ``error`` set: the loop failed."""
     vp = scenario.params.vehicle
-    if status == "error":
+    if error is not None:
         row = metrics.error_row(scenario.name, scenario.planner_kind, seed, error)
+        row.update(ego_length_m=vp.length_m, ego_width_m=vp.width_m, sim_time_s=rec.n * dt,
+                   wall_time_s=wall_s)
     else:
         traj = rec.trajectory()
         n = rec.n
@@ -231,12 +232,10 @@ def _result(scenario: Scenario, seed: int, rec: _Recorder, status: str, error: s
             collided=rec.collided[:n], leader_gap_m=traj["leader_gap_m"],
             leader_speed_mps=rec.safety["leader_speed_mps"][:n],
             n_vehicles=rec.safety["n_vehicles"][:n], ssm_min_ttc_s=ssm_ttc)
-        row = {"scenario": scenario.name, "planner": scenario.planner_kind, "seed": seed,
-               "status": status, "error": ""}
-        row.update(metrics.episode_metrics(track, dt, scenario.params.metrics.ttc_threshold_s,
-                                           road_length_m, n_lanes))
-    row.update(ego_length_m=vp.length_m, ego_width_m=vp.width_m, sim_time_s=rec.n * dt,
-               wall_time_s=wall_s)
+        found = metrics.episode_metrics(track, dt, scenario.params.metrics.ttc_threshold_s,
+                                        road_length_m, n_lanes)
+        row = metrics.episode_row(scenario.name, scenario.planner_kind, seed, found, vp.length_m,
+                                  vp.width_m, rec.n * dt, wall_s)
     if not keep_tables:
         return EpisodeResult(row=row)
     return EpisodeResult(row=row, trajectory=rec.trajectory(), actors=rec.actors())
