@@ -38,11 +38,14 @@ def actor_x(actors: dict, actor_id: str, times: np.ndarray) -> np.ndarray:
 
 def figures(name: str, seed: int, out: Path | None) -> dict[str, str]:
     """Our values of the table's columns for one scenario."""
-    result = simulate(load_scenario(SCENARIOS / f"{name}.toml"), seed)
+    scenario = load_scenario(SCENARIOS / f"{name}.toml")
+    result = simulate(scenario, seed)
     if out is not None:
-        write_outputs(out / name, result, plots=True)
+        write_outputs(out / name, result, True, scenario)
     t = result.trajectory
-    time, x = t["time_s"], t["x_m"]
+    time = t["time_s"]
+    off = scenario.params.vehicle.centre_ahead_of_cg_m  # x: E's footprint centre, not its CG
+    x = t["x_m"] + off * np.cos(np.radians(t["yaw_deg"]))
     ob = actor_x(result.actors, "OB", time)
     lane = np.asarray(t["lane_index"])
     away = np.flatnonzero(lane != lane[0])
@@ -63,9 +66,9 @@ def figures(name: str, seed: int, out: Path | None) -> dict[str, str]:
             row["return"] = (f"starts t = {time[k]:.2f} s, {x[k] - ob[k]:.1f} m past OB; "
                              f"back in lane t = {time[back]:.2f} s")
     if name == "scenario2":
-        length = result.row["ego_length_m"]
-        row["gap"] = (f"{ob[-1] - x[-1]:.1f} m centre to centre ({ob[-1] - x[-1] - length:.1f} m "
-                      f"bumper to bumper) at {3.6 * t['speed_mps'][-1]:.1f} km/h")
+        row["gap"] = (f"{ob[-1] - x[-1]:.1f} m centre to centre "
+                      f"({t['leader_gap_m'][-1]:.1f} m bumper to bumper) at "
+                      f"{3.6 * t['speed_mps'][-1]:.1f} km/h")
     return row
 
 

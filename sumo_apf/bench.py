@@ -24,7 +24,6 @@ import numpy as np
 
 from sumo_apf import report
 from sumo_apf.control.fuzzy_pid import compare_surrogate
-from sumo_apf.params import Params
 from sumo_apf.sim.episode import simulate
 from sumo_apf.sim.network import ROOT
 from sumo_apf.sim.scenario import Scenario, load_scenario, with_planner
@@ -77,8 +76,7 @@ def closed_loop_rows(size: BenchSize, seed: int = 0) -> tuple[list[tuple], dict[
                 for k, v in prof.items():
                     profile_s[k] = profile_s.get(k, 0.0) + v
                 solve_ms.append(np.asarray(result.trajectory["mpc_solve_ms"], dtype=float))
-                solved.append(np.array([s.startswith("solved") for s in
-                                        result.trajectory["mpc_status"]]))
+                solved.append(np.array([s == "solved" for s in result.trajectory["mpc_status"]]))
     ours_ms, bare_ms = statistics.median(step_ms["ours"]), statistics.median(step_ms["bare"])
     all_solve = np.concatenate(solve_ms)
     note = f"{size.repeats} interleaved episodes each, {size.duration_s:g} s, seed {seed}, 1200 veh/h/lane"
@@ -96,7 +94,7 @@ def closed_loop_rows(size: BenchSize, seed: int = 0) -> tuple[list[tuple], dict[
 
 def fuzzy_rows(size: BenchSize) -> list[tuple]:
     """The compiled fuzzy surface against scikit-fuzzy."""
-    r = compare_surrogate(Params(), n_points=size.fuzzy_points, seed=0)
+    r = compare_surrogate(bench_scenario(size.duration_s).params, n_points=size.fuzzy_points, seed=0)
     note = f"error over {size.fuzzy_points} random (e, e_c) points, compute() timed on 50"
     return [("fuzzy_surrogate_us", r["surrogate_us"], "us", note),
             ("fuzzy_skfuzzy_us", r["skfuzzy_us"], "us", note + "; ControlSystemSimulation.compute()"),

@@ -32,6 +32,13 @@ def _overrides(pairs: Sequence[str]) -> dict[str, Any]:
     return out
 
 
+def _check_seed(seed: int) -> None:
+    from sumo_apf.sim.scenario import MAX_SEED
+
+    if not 0 <= seed <= MAX_SEED:
+        raise InputError(f"--seed: {seed} is not in 0..{MAX_SEED}")
+
+
 def _default_out(path: Path) -> Path:
     return Path("results") / path.stem
 
@@ -41,6 +48,7 @@ def _cmd_scenario(args: argparse.Namespace) -> int:
     from sumo_apf.sim.scenario import load_scenario
 
     scenario = load_scenario(args.file, _overrides(args.set))
+    _check_seed(args.seed)
     out = args.out or _default_out(args.file)
     row = run_episode(scenario, args.seed, out_dir=out, plots=not args.no_plots)
     print(f"{scenario.name}: status {row['status']}"
@@ -54,6 +62,7 @@ def _cmd_gui(args: argparse.Namespace) -> int:
     from sumo_apf.sim.scenario import load_scenario
 
     scenario = load_scenario(args.file, _overrides(args.set))
+    _check_seed(args.seed)
     row = run_episode(scenario, args.seed, gui=True)
     print(f"{scenario.name}: status {row['status']}")
     return 0

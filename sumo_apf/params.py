@@ -114,6 +114,17 @@ class VehicleParams:
         """L = a + b, eq (17)."""
         return self.a_m + self.b_m
 
+    @property
+    def cg_to_front_m(self) -> float:
+        """From the centre of gravity to the front bumper (SUMO's reference point)."""
+        return self.a_m + self.front_overhang_m
+
+    @property
+    def centre_ahead_of_cg_m(self) -> float:
+        """Where the footprint's geometric centre lies along the heading, from the CG (negative:
+        behind it; -0.435 m with the defaults)."""
+        return self.cg_to_front_m - 0.5 * self.length_m
+
 
 @dataclass(frozen=True)
 class MpcParams:

@@ -107,7 +107,7 @@ def _draw_tracks(ax, ids: np.ndarray, x_m: np.ndarray, y_m: np.ndarray, time_s: 
         linewidths=0.8, alpha=0.5, zorder=2))
 
 
-def _path_figure(traj, actors, road: Road, ego_size_m: tuple[float, float],
+def _path_figure(traj, actors, road: Road, vehicle: VehicleParams,
                  focus: Sequence[str], n_samples: int, near_m: float):
     from matplotlib.collections import PolyCollection
 
@@ -123,7 +123,10 @@ def _path_figure(traj, actors, road: Road, ego_size_m: tuple[float, float],
 
     # footprints at the sample times: the ego, the focus actors, the others near the ego then
     steps = _sample_steps(t.size, n_samples)
-    polys = list(corners(x[steps], y[steps], np.radians(_col(traj, "yaw_deg")[steps]), *ego_size_m))
+    yaw = np.radians(_col(traj, "yaw_deg")[steps])
+    off = vehicle.centre_ahead_of_cg_m  # the recorded x, y are the CG: draw the footprint's centre
+    polys = list(corners(x[steps] + off * np.cos(yaw), y[steps] + off * np.sin(yaw), yaw,
+                         vehicle.length_m, vehicle.width_m))
     colours = [_EGO_COLOUR] * len(steps)
     labels = [(x[i], y[i], str(k + 1)) for k, i in enumerate(steps)]
     ids = _actor_ids(actors)
@@ -171,13 +174,12 @@ def _speed_distance_figure(traj, actors, focus: Sequence[str]):
 
 
 def plot_episode(out_dir: str | Path, traj: Mapping[str, Any], actors: Mapping[str, Any],
-                 focus_actor: str | Sequence[str] = "OB", road: Road | None = None,
-                 ego_length_m: float | None = None, ego_width_m: float | None = None,
+                 road: Road, vehicle: VehicleParams, focus_actor: str | Sequence[str] = "OB",
                  n_samples: int = 5, near_m: float = 40.0) -> list[Path]:
     """Write path.png, speed_distance.png, steer_ay.png and yaw_sideslip.png into ``out_dir``;
     returns their paths. ``focus_actor``: the actor id(s) whose distance is plotted and which are
-    drawn red; ``road``: the lane geometry (default :class:`Road`); the ego's size defaults to
-    :class:`VehicleParams`; footprints are drawn at ``n_samples`` evenly spaced times, of the ego,
+    drawn red; ``road``: the lane geometry; ``vehicle``: the ego's size and where its footprint's
+    centre lies from the recorded centre of gravity; footprints are drawn at ``n_samples`` evenly spaced times, of the ego,
     the focus actors and the others within ``near_m`` of the ego along X."""
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -185,11 +187,8 @@ def plot_episode(out_dir: str | Path, traj: Mapping[str, Any], actors: Mapping[s
         raise ValueError("plot_episode: the trajectory has no rows")
     focus = [focus_actor] if isinstance(focus_actor, str) else list(focus_actor)
     t = _col(traj, "time_s")
-    vehicle = VehicleParams()
-    ego_size = (vehicle.length_m if ego_length_m is None else ego_length_m,
-                vehicle.width_m if ego_width_m is None else ego_width_m)
     figures = {
-        "path.png": _path_figure(traj, actors, road or Road(), ego_size, focus, n_samples,
+        "path.png": _path_figure(traj, actors, road, vehicle, focus, n_samples,
                                  near_m),
         "speed_distance.png": _speed_distance_figure(traj, actors, focus),
         "steer_ay.png": _time_figure(

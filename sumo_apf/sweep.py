@@ -40,11 +40,10 @@ from sumo_apf.errors import InputError
 from sumo_apf.executors import EXECUTOR_KINDS, Executor, ExecutorSpec, open_executor
 from sumo_apf.metrics import METRIC_NAMES, METRICS_COLUMNS, error_row
 from sumo_apf.sim.episode import run_episode
-from sumo_apf.sim.scenario import is_valid_key, load_scenario
+from sumo_apf.sim.scenario import MAX_SEED, is_valid_key, load_scenario
 
 SWEEP_KEYS: tuple[str, ...] = ("name", "scenario", "seeds", "axes", "executor")
 EXECUTOR_KEYS: tuple[str, ...] = ("kind", "workers", "address")
-MAX_SEED: int = 2**31 - 1  # SUMO's --seed is a C int
 
 _EPISODE_LOCK = threading.Lock()  # libsumo: one simulation per process, even in a threaded worker
 
@@ -283,6 +282,12 @@ def _stream(pool: Executor, sweep: Sweep, todo: Sequence[tuple[tuple[tuple[str, 
             bar.update(1)
 
 
+def episode_columns(axis_keys: Sequence[str]) -> list[str]:
+    """episodes.csv's header: one column per axis, then ``seed``, then the rest of
+    METRICS_COLUMNS (CONTRACT.md)."""
+    return [*axis_keys, "seed", *(c for c in METRICS_COLUMNS if c != "seed")]
+
+
 def run_sweep(sweep_path: Path, out_dir: Path | None = None, executor: str | None = None,
               workers: int | None = None, address: str | None = None,
               resume: bool = False) -> SweepResult:
@@ -290,7 +295,7 @@ def run_sweep(sweep_path: Path, out_dir: Path | None = None, executor: str | Non
     sweep = load_sweep(Path(sweep_path))
     spec = resolve_executor(sweep.executor, executor, workers, address)
     out_dir = Path(out_dir) if out_dir is not None else Path("results") / Path(sweep_path).stem
-    columns = [*sweep.axis_keys, *METRICS_COLUMNS]
+    columns = episode_columns(sweep.axis_keys)
     episodes_csv = out_dir / "episodes.csv"
     existing = _existing_rows(episodes_csv, columns) if resume else []
     done = {_pair(r, sweep.axis_keys) for r in existing}

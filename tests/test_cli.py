@@ -17,6 +17,8 @@ SCENARIO1 = Path(__file__).resolve().parents[1] / "experiments" / "scenarios" / 
     (["scenario", str(SCENARIO1), "--set", "ego.lane=5"], "ego.lane: lane 5 does not exist"),
     (["scenario", str(SCENARIO1), "--set", "noequals"], "expected KEY=VALUE"),
     (["scenario", str(SCENARIO1), "--seed", "x"], "invalid int value"),
+    (["scenario", str(SCENARIO1), "--seed", "-1"], "--seed: -1 is not in 0.."),
+    (["scenario", str(SCENARIO1), "--seed", "3000000000"], "--seed: 3000000000 is not in 0.."),
     (["frobnicate"], "invalid choice"),
     (["sweep", "absent_sweep.toml"], "absent_sweep.toml"),
 ])

@@ -4,7 +4,11 @@ import sys
 
 import numpy as np
 
+from sumo_apf.params import VehicleParams
 from sumo_apf.plots import plot_episode
+from sumo_apf.snapshot import Road
+
+ROAD, CAR = Road(), VehicleParams()
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 NAMES = ["path.png", "speed_distance.png", "steer_ay.png", "yaw_sideslip.png"]
@@ -47,20 +51,20 @@ def _check_pngs(paths, out_dir):
 def test_plot_episode_writes_four_pngs(tmp_path):
     traj, actors = _episode()
     out = tmp_path / "figs"
-    _check_pngs(plot_episode(out, traj, actors, focus_actor="OB"), out)
+    _check_pngs(plot_episode(out, traj, actors, ROAD, CAR, focus_actor="OB"), out)
 
 
 def test_plot_episode_with_no_actors_and_several_focus_ids(tmp_path):
     traj, actors = _episode()
     empty = {c: np.array([]) for c in actors}
-    _check_pngs(plot_episode(tmp_path, traj, empty), tmp_path)
-    _check_pngs(plot_episode(tmp_path, traj, actors, focus_actor=["OB", "F"]), tmp_path)
+    _check_pngs(plot_episode(tmp_path, traj, empty, ROAD, CAR), tmp_path)
+    _check_pngs(plot_episode(tmp_path, traj, actors, ROAD, CAR, focus_actor=["OB", "F"]), tmp_path)
 
 
 def test_plot_episode_takes_dataframes(tmp_path):
     import pandas as pd
     traj, actors = _episode(n_background=2)
-    _check_pngs(plot_episode(tmp_path, pd.DataFrame(traj), pd.DataFrame(actors)), tmp_path)
+    _check_pngs(plot_episode(tmp_path, pd.DataFrame(traj), pd.DataFrame(actors), ROAD, CAR), tmp_path)
 
 
 def test_importing_the_post_processing_does_not_import_matplotlib():

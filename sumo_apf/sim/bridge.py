@@ -75,7 +75,7 @@ class BridgeConfig:
                    lateral_resolution_m=params.sim.lateral_resolution_m,
                    context_range_m=params.sim.context_range_m,
                    ego_length_m=v.length_m, ego_width_m=v.width_m,
-                   ego_cg_to_front_m=v.a_m + v.front_overhang_m, **kwargs)
+                   ego_cg_to_front_m=v.cg_to_front_m, **kwargs)
 
 
 class _TypeInfo(NamedTuple):

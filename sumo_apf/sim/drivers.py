@@ -78,25 +78,20 @@ class StackDriver:
 class SumoDriver:
     """SUMO's own driver models drive the ego (the ``sumo`` baseline), recorded like ours."""
 
-    def __init__(self, params: Params, road: Road, dt_s: float, watch: Stopwatch) -> None:
+    def __init__(self, params: Params, road: Road, watch: Stopwatch) -> None:
         self.road = road
-        self.dt_s = dt_s
         self.wheelbase_m = params.vehicle.wheelbase_m
         self._watch = watch
-        self._last: EgoState | None = None
 
     def decide(self, snap: Snapshot) -> Decision:
-        """Estimates from SUMO's motion: kinematic steering from the yaw rate, accelerations from
-        finite differences."""
+        """Estimates from SUMO's motion (the bridge's finite differences): kinematic steering from
+        the yaw rate, a_y = v r."""
         ego = snap.ego
-        prev = self._last or ego
-        self._last = ego
-        ax = (ego.vx_mps - prev.vx_mps) / self.dt_s
         ay = ego.vx_mps * ego.yaw_rate_rps
         steer = math.atan(self.wheelbase_m * ego.yaw_rate_rps / max(ego.vx_mps, 1.0))
         lane = self.road.lane_of(ego.y_m)
         mode = LC if abs(ego.y_m - self.road.lane_centre_m(lane)) > _LC_OFFSET_M else LK
-        return Decision(steer_rad=steer, ax_mps2=ax, ay_mps2=ay, ref_x_m=math.nan,
+        return Decision(steer_rad=steer, ax_mps2=ego.ax_mps2, ay_mps2=ay, ref_x_m=math.nan,
                         ref_y_m=math.nan, target_speed_mps=snap.desired_speed_mps, mode=mode)
 
     def advance(self, ego: EgoState, decision: Decision, bridge: SumoBridge) -> EgoState:
@@ -110,6 +105,6 @@ def make_driver(params: Params, planner_kind: str, road: Road, dt_s: float,
                 watch: Stopwatch) -> StackDriver | SumoDriver:
     """The driver for a scenario's ``planner.kind``."""
     if planner_kind == "sumo":
-        return SumoDriver(params, road, dt_s, watch)
+        return SumoDriver(params, road, watch)
     return StackDriver(params, planner_kind, dt_s, watch)
 

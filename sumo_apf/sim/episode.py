@@ -123,7 +123,7 @@ def run_episode(scenario: Scenario, seed: int, out_dir: Path | None = None, plot
     Failures inside the loop (SUMO errors, the ego leaving the road) give status ``error``."""
     result = simulate(scenario, seed, keep_tables=out_dir is not None, profile_s=profile_s, gui=gui)
     if out_dir is not None:
-        write_outputs(out_dir, result, plots)
+        write_outputs(out_dir, result, plots, scenario)
     return result.row
 
 
@@ -136,7 +136,7 @@ def simulate(scenario: Scenario, seed: int, keep_tables: bool = True,
     net = load_network()
     road = net.road
     vp = params.vehicle
-    centre_ahead_m = vp.a_m + vp.front_overhang_m - 0.5 * vp.length_m  # CG -> footprint centre
+    centre_ahead_m = vp.centre_ahead_of_cg_m
     watch = Stopwatch(profile_s)
     rec = _Recorder(scenario.n_steps, keep_tables, params.metrics.actors_radius_m)
     error, ssm_ttc = None, None
@@ -186,9 +186,12 @@ def simulate(scenario: Scenario, seed: int, keep_tables: bool = True,
 
 def _setup(bridge: SumoBridge, scenario: Scenario, rng: np.random.Generator, road) -> EgoState:
     """Places the actors, the ego and the background traffic (all in the network at t = 0, where
-    the scenario put them) and returns the ego's state at t = 0."""
+    the scenario put them: ``start_m`` and the offsets are footprint centres) and returns the ego's
+    state (at its centre of gravity) at t = 0."""
     spec = scenario.ego
-    half_ego = 0.5 * scenario.params.vehicle.length_m
+    vp = scenario.params.vehicle
+    half_ego = 0.5 * vp.length_m
+    cg_x = spec.start_m - vp.centre_ahead_of_cg_m
     occupied = [(spec.start_m - half_ego, spec.start_m + half_ego)]
     for a in resolve_actors(scenario, rng):
         x = spec.start_m + a.offset_m
@@ -196,9 +199,11 @@ def _setup(bridge: SumoBridge, scenario: Scenario, rng: np.random.Generator, roa
                            constant=a.spec.behavior == "constant", length_m=a.spec.length_m,
                            width_m=a.spec.width_m, decel_mps2=a.spec.decel_mps2,
                            mass_kg=a.spec.mass_kg)
+        if not bridge.actor_present(a.spec.id):
+            raise SumoError(f"actor {a.spec.id!r} is not on the road at t = 0")
         occupied.append((x - 0.5 * a.spec.length_m, x + 0.5 * a.spec.length_m))
     driven_by_sumo = scenario.planner_kind == "sumo"
-    bridge.add_ego(EGO_ID, spec.lane, spec.start_m, spec.speed_kmh / 3.6, driven_by_sumo)
+    bridge.add_ego(EGO_ID, spec.lane, cg_x, spec.speed_kmh / 3.6, driven_by_sumo)
     traffic = scenario.traffic
     if traffic.flow_vph_per_lane > 0:
         bridge.add_background_traffic(traffic.flow_vph_per_lane, traffic.speed_kmh / 3.6,
@@ -207,7 +212,7 @@ def _setup(bridge: SumoBridge, scenario: Scenario, rng: np.random.Generator, roa
                                       occupied_m=occupied)
     if driven_by_sumo:
         return bridge.ego_state_from_sumo()
-    return EgoState(x_m=spec.start_m, y_m=road.lane_centre_m(spec.lane), yaw_rad=0.0,
+    return EgoState(x_m=cg_x, y_m=road.lane_centre_m(spec.lane), yaw_rad=0.0,
                     vx_mps=spec.speed_kmh / 3.6)
 
 
@@ -241,7 +246,8 @@ def _result(scenario: Scenario, seed: int, rec: _Recorder, error: str | None,
     return EpisodeResult(row=row, trajectory=rec.trajectory(), actors=rec.actors())
 
 
-def write_outputs(out_dir: Path, result: EpisodeResult, plots: bool) -> list[Path]:
+def write_outputs(out_dir: Path, result: EpisodeResult, plots: bool,
+                  scenario: Scenario) -> list[Path]:
     """trajectory.csv, actors.csv, metrics.csv (each written atomically) and the figures."""
     out_dir.mkdir(parents=True, exist_ok=True)
     written = [out_dir / "trajectory.csv", out_dir / "actors.csv", out_dir / "metrics.csv"]
@@ -250,5 +256,6 @@ def write_outputs(out_dir: Path, result: EpisodeResult, plots: bool) -> list[Pat
     report.write_csv(written[2], metrics.METRICS_COLUMNS, [result.row])
     if plots and result.trajectory and len(result.trajectory["time_s"]):
         from sumo_apf import plots as figures
-        written += figures.plot_episode(out_dir, result.trajectory, result.actors)
+        written += figures.plot_episode(out_dir, result.trajectory, result.actors,
+                                        load_network().road, scenario.params.vehicle)
     return written

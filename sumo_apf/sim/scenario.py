@@ -25,6 +25,7 @@ from sumo_apf.params import ParamError, Params, build_params, is_param_key, know
 from sumo_apf.sim.network import ACTOR_VTYPES, load_network, vtype_defaults
 
 PLANNERS = ("improved_apf", "classic_apf", "sumo")
+MAX_SEED: int = 2**31 - 1  # SUMO's --seed is a C int
 BEHAVIORS = ("constant", "sumo")
 
 _TOP = {"name": str, "duration_s": float, "step_s": float, "ego": dict, "actors": list,
