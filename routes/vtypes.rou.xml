@@ -20,10 +20,6 @@
     <vType id="car" vClass="passenger" length="4.5" width="1.8" minGap="2.5" maxSpeed="50"
            speedFactor="1" speedDev="0.1" accel="2.6" decel="4.5" emergencyDecel="9" sigma="0.5" tau="1.0"
            mass="1270" carFollowModel="Krauss" laneChangeModel="SL2015" latAlignment="center" color="1,1,0"/>
-    <!-- A constant actor (speedMode 0, laneChangeMode 0 set by the bridge): holds speed and lane. -->
-    <vType id="car_const" vClass="passenger" length="4.5" width="1.8" minGap="2.5" maxSpeed="100"
-           speedFactor="1" speedDev="0" accel="2.6" decel="5.47" emergencyDecel="9" sigma="0" tau="1.0"
-           mass="1270" carFollowModel="Krauss" laneChangeModel="SL2015" latAlignment="center" color="0,0.6,1"/>
     <!-- A heavy goods vehicle. -->
     <vType id="truck" vClass="truck" length="12.0" width="2.5" minGap="2.5" maxSpeed="25"
            speedFactor="1" speedDev="0.05" accel="1.3" decel="4.0" emergencyDecel="7" sigma="0.5" tau="1.0"

@@ -22,6 +22,7 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 
+from sumo_apf import report
 from sumo_apf.footprint import corners
 from sumo_apf.params import VehicleParams
 from sumo_apf.snapshot import Road
@@ -38,9 +39,16 @@ def _col(table: Mapping[str, Any], name: str) -> np.ndarray:
     return np.asarray(table[name], dtype=float)
 
 
-def _new_figure():
+def new_figure(figsize_in: tuple[float, float] = _FIGSIZE_IN):
+    """A matplotlib Figure of the object API (its own Agg canvas; pyplot and the global backend
+    are left alone)."""
     from matplotlib.figure import Figure
-    return Figure(figsize=_FIGSIZE_IN, layout="constrained")
+    return Figure(figsize=figsize_in, layout="constrained")
+
+
+def save_figure(fig, path: Path, dpi: int = _DPI) -> Path:
+    """The figure as a PNG, written atomically."""
+    return report.write_atomically(path, lambda f: fig.savefig(f, format="png", dpi=dpi))
 
 
 def _shade_lane_changes(ax, time_s: np.ndarray, mode: np.ndarray) -> None:
@@ -64,7 +72,7 @@ Series = tuple[np.ndarray, np.ndarray, str, str, str]   # time, values, label, c
 def _time_figure(traj: Mapping[str, Any], left: Sequence[Series], right: Sequence[Series],
                  left_label: str, right_label: str, title: str):
     """Series over time on a left and a right y axis, lane changes shaded, one legend."""
-    fig = _new_figure()
+    fig = new_figure()
     ax = fig.add_subplot()
     ax2 = ax.twinx()
     if "mode" in traj:
@@ -112,7 +120,7 @@ def _path_figure(traj, actors, road: Road, vehicle: VehicleParams,
     from matplotlib.collections import PolyCollection
 
     t, x, y = _col(traj, "time_s"), _col(traj, "x_m"), _col(traj, "y_m")
-    fig = _new_figure()
+    fig = new_figure()
     ax = fig.add_subplot()
     x_lo, x_hi = x.min() - 20.0, x.max() + 20.0
     _draw_lanes(ax, road)
@@ -203,7 +211,5 @@ def plot_episode(out_dir: str | Path, traj: Mapping[str, Any], actors: Mapping[s
     }
     paths = []
     for name, fig in figures.items():
-        path = out_dir / name
-        fig.savefig(path, dpi=_DPI)
-        paths.append(path)
+        paths.append(save_figure(fig, out_dir / name))
     return paths

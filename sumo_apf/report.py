@@ -21,7 +21,7 @@ import os
 import tempfile
 from numbers import Integral, Real
 from pathlib import Path
-from typing import Any, Iterable, Mapping, Sequence
+from typing import Any, BinaryIO, Callable, Iterable, Mapping, Sequence
 
 import numpy as np
 
@@ -109,17 +109,15 @@ def _fsync_dir(directory: Path) -> None:
         os.close(fd)
 
 
-def write_csv(path: str | os.PathLike, columns: Sequence[str],
-              data: Mapping[str, Any] | Iterable[Mapping[str, Any]]) -> Path:
-    """Write a table atomically in ``columns`` order: ``data`` is rows (mappings) or columns (a
-    mapping of equal-length arrays, or a DataFrame). Creates the parent directory."""
+def write_atomically(path: str | os.PathLike, write: Callable[[BinaryIO], Any]) -> Path:
+    """Create or replace ``path`` atomically: ``write(f)`` fills a temporary file in the same
+    directory, which is fsynced and renamed over ``path``. Creates the parent directory."""
     path = Path(path)
-    payload = _table_text(columns, data).encode("utf-8")
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
     try:
         with os.fdopen(fd, "wb") as f:
-            f.write(payload)
+            write(f)
             f.flush()
             os.fsync(f.fileno())
         os.chmod(tmp, 0o644)
@@ -129,6 +127,14 @@ def write_csv(path: str | os.PathLike, columns: Sequence[str],
         raise
     _fsync_dir(path.parent)
     return path
+
+
+def write_csv(path: str | os.PathLike, columns: Sequence[str],
+              data: Mapping[str, Any] | Iterable[Mapping[str, Any]]) -> Path:
+    """Write a table atomically in ``columns`` order: ``data`` is rows (mappings) or columns (a
+    mapping of equal-length arrays, or a DataFrame). Creates the parent directory."""
+    payload = _table_text(columns, data).encode("utf-8")
+    return write_atomically(path, lambda f: f.write(payload))
 
 
 def _line(cells: Sequence[str]) -> bytes:

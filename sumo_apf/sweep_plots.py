@@ -73,9 +73,7 @@ def plot_sweep(summary_rows: Sequence[Mapping[str, Any]],
     x_key, use_density = x_axis(axes)
     if x_key is None or not summary_rows:
         return []
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from sumo_apf.plots import new_figure, save_figure
 
     categories = list(dict.fromkeys(str(r[x_key]) for r in summary_rows))
     numeric_x = use_density or all(_is_number(v) for k, vs in axes if k == x_key for v in vs)
@@ -91,7 +89,8 @@ def plot_sweep(summary_rows: Sequence[Mapping[str, Any]],
         column = metric if metric == "collision_rate" else f"{metric}_mean"
         if column not in summary_rows[0]:
             continue
-        fig, ax = plt.subplots(figsize=(6.4, 4.2), layout="constrained")
+        fig = new_figure((6.4, 4.2))
+        ax = fig.add_subplot()
         for g, (label, rows) in enumerate(groups.items()):
             rows = sorted(rows, key=x_of)
             xs = [x_of(r) for r in rows]
@@ -111,8 +110,5 @@ def plot_sweep(summary_rows: Sequence[Mapping[str, Any]],
         if any(groups):
             others = [k for k, vs in axes if len(vs) > 1 and k != x_key]
             ax.legend(title=others[0] if len(others) == 1 else None)
-        path = out_dir / f"{metric}.png"
-        fig.savefig(path, dpi=120)
-        plt.close(fig)
-        paths.append(path)
+        paths.append(save_figure(fig, out_dir / f"{metric}.png", dpi=120))
     return paths

@@ -289,7 +289,7 @@ class SumoBridge:
         Inflow (t in (now, now + duration_s]): at x = 0 with SUMO's ordinary insertion checks at
         the desired speed. Both cap the density: the pre-fill at the Krauss steady-state capacity
         (mean headway below the minimum), the inflow where SUMO finds no safe gap at the entry and
-        delays the insertion; report the realised density (:meth:`density_veh_per_km`), not q.
+        delays the insertion; report the realised density (metrics.density_veh_per_km), not q.
         """
         api = self._require()
         if flow_vph_per_lane <= 0.0:
@@ -522,10 +522,6 @@ class SumoBridge:
     def vehicle_count(self) -> int:
         """All vehicles in the network now (the ego included)."""
         return self._require().vehicle.getIDCount()
-
-    def density_veh_per_km(self) -> float:
-        """The realised density now: vehicles per km per lane."""
-        return self.vehicle_count() / (self.road_length_m / 1000.0 * self.n_lanes)
 
     def collisions(self) -> list[tuple[str, str]]:
         """(collider, victim) of SUMO's collisions in the last step."""

@@ -55,7 +55,7 @@ def test_config_from_params_uses_the_ego_geometry() -> None:
 def test_start_close_three_times_in_one_process() -> None:
     for cycle in range(3):
         with SumoBridge(_config()) as b:
-            b.add_vehicle(f"v{cycle}", 0, 100.0, 10.0, "car_const", constant=True)
+            b.add_vehicle(f"v{cycle}", 0, 100.0, 10.0, "car", constant=True)
             b.step()
             assert b.time_s == pytest.approx(STEP_S)
             assert b.actor_present(f"v{cycle}") and b.vehicle_count() == 1
@@ -119,7 +119,7 @@ def test_constant_actor_holds_speed_and_lane_exactly(bridge: SumoBridge, constan
     """36 m/s in the left lane (above the 33.3 m/s limit), closing on a 10 m/s car 300 m ahead:
     a SUMO driver brakes or moves right; a constant actor does neither, for 10 s."""
     bridge.add_vehicle("c", 1, 200.0, 36.0, "car", constant=constant)
-    bridge.add_vehicle("slow", 1, 500.0, 10.0, "car_const", constant=True)
+    bridge.add_vehicle("slow", 1, 500.0, 10.0, "car", constant=True)
     speeds, ys, lanes = [], [], []
     for _ in range(200):
         bridge.step()
@@ -200,7 +200,7 @@ def test_sumo_follower_brakes_for_the_pushed_ego_and_never_hits_it(bridge: SumoB
 
 def test_collisions_are_reported(bridge: SumoBridge) -> None:
     bridge.add_ego("ego", 0, 100.0, 20.0, driven_by_sumo=False)
-    bridge.add_vehicle("ob", 0, 110.0, 0.0, "car_const", constant=True)
+    bridge.add_vehicle("ob", 0, 110.0, 0.0, "car", constant=True)
     hits: list[tuple[str, str]] = []
     _drive_ego(bridge, 100.0, 20.0, 0.0, 20, lambda b, x, v: hits.extend(b.collisions()))
     assert hits and set(hits[0]) == {"ego", "ob"}
@@ -212,7 +212,7 @@ def test_ssm_ttc_of_an_approach_to_a_slower_constant_actor(bridge: SumoBridge, v
     """Centres 50 m apart, closing at 10 m/s: TTC = bumper-to-bumper gap / 10 m/s; at 40 m/s too
     (an ego clipped to the 33.3 m/s limit would close at 3.3 m/s)."""
     bridge.add_ego("ego", 0, 100.0, v_ego_mps, driven_by_sumo=False)
-    bridge.add_vehicle("ob", 0, 150.0, v_ob_mps, "car_const", constant=True)
+    bridge.add_vehicle("ob", 0, 150.0, v_ob_mps, "car", constant=True)
     assert bridge.ssm_min_ttc_s() is None
     x = 100.0
     for t_s in (0.5, 2.0):  # TTC 4.09 s (above SSM's default 3 s threshold), then 2.59 s
@@ -286,11 +286,11 @@ def test_a_new_simulation_sees_none_of_the_previous_one() -> None:
     """libsumo keeps subscription results across simulations of one process until a step: the
     read-out at t = 0 must come from the new simulation only (ids and positions)."""
     with SumoBridge(_config()) as b:
-        b.add_vehicle("old", 1, 120.0, 10.0, "car_const", constant=True)
+        b.add_vehicle("old", 1, 120.0, 10.0, "car", constant=True)
         b.add_ego("ego", 0, 100.0, 20.0, driven_by_sumo=False)
         _drive_ego(b, 100.0, 20.0, 0.0, 5)
     with SumoBridge(_config()) as b:
-        b.add_vehicle("new", 0, 150.0, 10.0, "car_const", constant=True)
+        b.add_vehicle("new", 0, 150.0, 10.0, "car", constant=True)
         b.add_ego("ego", 0, 100.0, 20.0, driven_by_sumo=False)
         obstacles = b.obstacles()
         assert [o.id for o in obstacles] == ["new"]
