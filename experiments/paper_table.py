@@ -14,10 +14,10 @@ from pathlib import Path
 import numpy as np
 
 from sumo_apf.sim.episode import simulate, write_outputs
+from sumo_apf.params import G_MPS2
 from sumo_apf.sim.scenario import load_scenario
 
 SCENARIOS = Path(__file__).resolve().parent / "scenarios"
-G_MPS2 = 9.80665
 PAPER = {
     "scenario1": {"lc_start": "~35 m before OB", "return": "t = 8 s, 30 m past OB",
                   "gap": "-", "ay": "0.2 g", "steer": "1", "yaw": "6"},

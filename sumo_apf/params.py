@@ -15,6 +15,9 @@ from typing import Any, Mapping
 from sumo_apf.errors import InputError
 
 
+G_MPS2 = 9.80665  # standard gravity, for accelerations in g
+
+
 class ParamError(InputError):
     """A bad parameter key or value; the message names the key."""
 

@@ -24,10 +24,9 @@ import numpy as np
 
 from sumo_apf import report
 from sumo_apf.footprint import corners
-from sumo_apf.params import VehicleParams
+from sumo_apf.params import G_MPS2, VehicleParams
 from sumo_apf.snapshot import Road
 
-G_MPS2 = 9.80665          # standard gravity, for a_y in g
 _EGO_COLOUR = "tab:orange"  # the paper draws E orange, OB red, the others blue
 _FOCUS_COLOUR = "tab:red"
 _OTHER_COLOUR = "tab:blue"

@@ -40,12 +40,11 @@ import numpy as np
 import osqp
 import scipy.sparse as sp
 
-from sumo_apf.params import Params, VehicleParams
+from sumo_apf.params import G_MPS2, Params, VehicleParams
 from sumo_apf.planner.plan import Plan
 from sumo_apf.vehicle.dynamics import derivatives
 from sumo_apf.vehicle.state import EgoState
 
-_G_MPS2 = 9.80665
 _TAYLOR_ORDER = 8  # with ||M dt|| / 2^s <= 0.5 the truncation error is below 1e-8
 
 
@@ -126,7 +125,7 @@ class LateralMpc:
         self._delta_max = math.radians(params.vehicle.delta_max_deg)
         self._du_max = math.radians(mp.d_delta_max_dps) * dt_s            # eq (40), per period
         self._beta_max = math.radians(mp.beta_max_deg)
-        self._ay_max = mp.ay_max_g * _G_MPS2
+        self._ay_max = mp.ay_max_g * G_MPS2
         self._w_y = np.tile([mp.q_yaw, mp.q_y], n_p)                        # eq (39) Q
         # Plan index k (1..N_p) of prediction k; Theta[k-1, j] = h[k-1-j] for j <= k-1.
         k_idx = np.arange(n_p)[:, None] - np.arange(n_c)[None, :]

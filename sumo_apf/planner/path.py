@@ -27,12 +27,11 @@ from typing import Protocol
 
 import numpy as np
 
-from sumo_apf.params import Params
+from sumo_apf.params import G_MPS2, Params
 from sumo_apf.snapshot import Road
 from sumo_apf.vehicle.state import EgoState
 
 OBSTACLE_PASSES = 1  # Picard passes of the obstacle forces (numerical method, not a tunable)
-G_MPS2 = 9.80665     # standard gravity
 
 
 class Field(Protocol):
