@@ -15,11 +15,17 @@ Output y = [phi, Y] vs the plan (eq 39); constrained: beta = vy / vx and a_y (eq
 Params MpcParams (N_p, N_c, Q, R, rho, bounds, OSQP iteration cap), VehicleParams.
 
 Choices where the paper is silent or differs:
-- Discretisation: the paper uses Euler; here exact zero-order hold of the linearised model (the
-  augmented matrix exponential by a scaled Taylor series, eq 38), accurate at 20 Hz.
-- Linearisation (eq 37): of the plant's own derivative function (one model for plant and
-  controller), by central differences at the current state and last steering, vx held; the
-  tyre model is linear at fixed vx, Y_dot = vx sin(phi) + vy cos(phi) keeps its affine term.
+- Discretisation: the paper uses Euler; here exact zero-order hold of the linearised model (a
+  Van Loan matrix exponential by a scaled Taylor series, eq 38), accurate at 20 Hz.
+- Linearisation (eq 37): of the plant's own model (one model for plant and controller): its
+  tyres are linear, so the vy, r rows are exactly linear with coefficients of vx alone
+  (:func:`sumo_apf.vehicle.dynamics.lateral_coefficients`), vx held; Y_dot = vx sin(phi) +
+  vy cos(phi) is linearised at the current state and keeps its affine term.
+- Cost: the vx part of the discretised horizon (the powers of the [vy, phi, r, u] transition) is
+  kept while vx stays within 1e-3 m/s of the speed it was computed at (a relative model error
+  of 1e-3 / vx, 1e-4 at 10 m/s; it moved the steering of the lane-change loop by < 1e-6 rad,
+  far below OSQP's tolerance); the Y row, which carries the heading, is exact every step. Every step then costs two small products besides OSQP's update (a refactorisation: P
+  changes) and solve.
 - The cost (39) penalises all N_c increments; epsilon is shared by the sideslip and lateral
   acceleration bounds, each normalised by its limit (|beta| / beta_max <= 1 + eps); the steering
   angle and rate bounds are hard (always feasible: delta-u = 0 satisfies them).
@@ -42,10 +48,13 @@ import scipy.sparse as sp
 
 from sumo_apf.params import G_MPS2, Params, VehicleParams
 from sumo_apf.planner.plan import Plan
-from sumo_apf.vehicle.dynamics import derivatives
+from sumo_apf.vehicle.dynamics import lateral_coefficients
 from sumo_apf.vehicle.state import EgoState
 
 _TAYLOR_ORDER = 8  # with ||M dt|| / 2^s <= 0.5 the truncation error is below 1e-8
+# The vx part of the discretised model (eq 38) is reused while vx stays within this of the
+# speed it was made at (module docstring, "Cost"); an accuracy bound like _TAYLOR_ORDER.
+_VX_TOLERANCE_MPS = 1e-3
 
 
 @dataclass(frozen=True)
@@ -73,42 +82,47 @@ def expm_taylor(m: np.ndarray) -> np.ndarray:
     return e
 
 
-# Central-difference steps of [vy (m/s), phi (rad), r (rad/s), delta (rad)]; f is linear in vy,
-# r and delta, so only phi's (sin, cos) has a truncation error, O(1e-10).
-_JACOBIAN_STEPS = (1e-4, 1e-5, 1e-5, 1e-5)
-
-
 def lateral_model(vx: float, vy: float, phi: float, r: float, delta: float,
                   vehicle: VehicleParams
                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Linearisation (eq 37) of the plant's own f (:func:`sumo_apf.vehicle.dynamics.derivatives`,
     eqs 35-36) at (vy, phi, r, delta) with vx held: x_dot = A x + B delta + c for
-    x = [vy, phi, r, Y], and the lateral acceleration a_y = vy_dot + vx r = H [x; delta]."""
-    def f(z: tuple[float, float, float, float]) -> np.ndarray:
-        d = derivatives((vx, z[0], z[1], z[2], 0.0, 0.0, 0.0), (z[3], 0.0), vehicle)
-        return np.array((d[1], d[2], d[3], d[5]))
-
-    z0 = (vy, phi, r, delta)
-    jac = np.empty((4, 4))
-    for i, h in enumerate(_JACOBIAN_STEPS):
-        up, down = list(z0), list(z0)
-        up[i] += h
-        down[i] -= h
-        jac[:, i] = (f(tuple(up)) - f(tuple(down))) / (2.0 * h)
-    a_mat = np.zeros((4, 4))
-    a_mat[:, :3] = jac[:, :3]                                   # Y itself does not enter f
-    b_vec = jac[:, 3]
-    c_vec = f(z0) - a_mat @ np.array((vy, phi, r, 0.0)) - b_vec * delta
-    h_vec = np.array((a_mat[0, 0], 0.0, a_mat[0, 2] + vx, 0.0, b_vec[0]))
+    x = [vy, phi, r, Y], and the lateral acceleration a_y = vy_dot + vx r = H [x; delta].
+    Analytic: the tyres are linear, so A and B of vy, r depend on vx only (c is 0 there); only
+    Y_dot = vx sin(phi) + vy cos(phi) of eq (36) is linearised at the heading."""
+    (a_vv, a_vr, a_rv, a_rr), (b_v, b_r) = lateral_coefficients(vx, vehicle)
+    cos_phi, sin_phi = math.cos(phi), math.sin(phi)
+    y_phi = vx * cos_phi - vy * sin_phi                          # d Y_dot / d phi, eq (36)
+    a_mat = np.array(((a_vv, 0.0, a_vr, 0.0),                    # eq (35) y
+                      (0.0, 0.0, 1.0, 0.0),                      # phi_dot = r
+                      (a_rv, 0.0, a_rr, 0.0),                    # eq (35) yaw
+                      (cos_phi, y_phi, 0.0, 0.0)))               # eq (36) Y, Y does not enter f
+    b_vec = np.array((b_v, 0.0, b_r, 0.0))
+    c_vec = np.array((0.0, 0.0, 0.0, vx * sin_phi - y_phi * phi))  # f(x0) - A x0 - B delta0
+    h_vec = np.array((a_vv, 0.0, a_vr + vx, 0.0, b_v))
     return a_mat, b_vec, c_vec, h_vec
 
 
-def _csc_pattern(pattern: np.ndarray) -> sp.csc_matrix:
-    """A CSC matrix with an explicit entry (1.0) at every True of ``pattern``; its data array
-    is in the order of ``dense.T[pattern.T]``, which is how updates refill it."""
-    _cols, rows = np.nonzero(pattern.T)
+def _matrix_powers(f: np.ndarray, n: int) -> np.ndarray:
+    """f^0 .. f^n stacked (n + 1, k, k), by doubling: log2(n) batched products."""
+    powers = np.empty((n + 1,) + f.shape)
+    powers[0] = np.eye(f.shape[0])
+    filled, f_filled = 1, f                                      # f_filled = f^filled
+    while filled <= n:
+        take = min(filled, n + 1 - filled)
+        powers[filled:filled + take] = powers[:take] @ f_filled
+        filled += take
+        f_filled = f_filled @ f_filled
+    return powers
+
+
+def _csc_order(pattern: np.ndarray) -> tuple[sp.csc_matrix, np.ndarray]:
+    """A CSC matrix with an explicit entry (1.0) at every True of ``pattern``, and the flat
+    (row-major) indices into the dense matrix of its data array, which is how updates refill it."""
+    cols, rows = np.nonzero(pattern.T)
     indptr = np.concatenate([[0], np.cumsum(pattern.sum(axis=0))])
-    return sp.csc_matrix((np.ones(rows.size), rows, indptr), shape=pattern.shape)
+    csc = sp.csc_matrix((np.ones(rows.size), rows, indptr), shape=pattern.shape)
+    return csc, rows * pattern.shape[1] + cols
 
 
 class LateralMpc:
@@ -127,29 +141,43 @@ class LateralMpc:
         self._beta_max = math.radians(mp.beta_max_deg)
         self._ay_max = mp.ay_max_g * G_MPS2
         self._w_y = np.tile([mp.q_yaw, mp.q_y], n_p)                        # eq (39) Q
-        # Plan index k (1..N_p) of prediction k; Theta[k-1, j] = h[k-1-j] for j <= k-1.
+        self._ahead_s = dt_s * np.arange(1.0, n_p + 1)                     # prediction k * dt
+        # Flat index maps of the Toeplitz sensitivities (eq 38): Theta[k-1, j] = g[k-1-j] for
+        # j <= k-1, else 0, out of the step responses g_ext (N_p + 1, 4) of [phi, beta, a_y, Y]
+        # with g_ext[0] = 0 and g_ext[l + 1] = g[l].
         k_idx = np.arange(n_p)[:, None] - np.arange(n_c)[None, :]
-        self._lag = np.maximum(k_idx, 0)
-        self._causal = (k_idx >= 0).astype(float)[:, :, None]
+        causal = k_idx >= 0
+        lag_ext = 4 * np.where(causal, k_idx + 1, 0)
+        self._g_ext = np.zeros((n_p + 1, 4))
+        # [phi, Y] rows interleaved (k-1, output) like the weights.
+        self._theta_y_idx = np.stack([lag_ext, lag_ext + 3], axis=1).reshape(2 * n_p, n_c)
         # QP in z = [delta-u / du_max (N_c), eps]; rows: u bounds (N_c), du bounds (N_c),
         # beta <= 1 + eps, beta >= -1 - eps, a_y <= 1 + eps, a_y >= -1 - eps (N_p each), eps >= 0.
         n, m = n_c + 1, 2 * n_c + 4 * n_p + 1
-        self._soft = slice(2 * n_c, 2 * n_c + 4 * n_p)
+        soft = slice(2 * n_c, 2 * n_c + 4 * n_p)
         a_dense = np.zeros((m, n))
         a_dense[:n_c, :n_c] = np.tril(np.ones((n_c, n_c))) * self._du_max  # eq (41) U bounds
         a_dense[n_c:2 * n_c, :n_c] = np.eye(n_c)                           # eq (41) dU bounds
-        a_dense[self._soft, n_c] = np.tile(np.repeat([-1.0, 1.0], n_p), 2)
+        a_dense[soft, n_c] = np.tile(np.repeat([-1.0, 1.0], n_p), 2)
         a_dense[-1, n_c] = 1.0                                             # eq (41) eps >= 0
         a_pattern = a_dense != 0.0
-        a_pattern[self._soft, :n_c] = np.tile(self._causal[:, :, 0] > 0, (4, 1))
-        self._a_dense = a_dense
-        self._a_pattern_t = a_pattern.T.copy()
-        self._a_csc = _csc_pattern(a_pattern)
+        a_pattern[soft, :n_c] = np.tile(causal, (4, 1))
+        self._a_csc, a_flat = _csc_order(a_pattern)
+        self._ax = a_dense.ravel()[a_flat]           # the fixed entries; the soft ones per model
+        # The soft block: rows beta, beta, a_y, a_y (eq 40) of g_ext, each over its bound.
+        soft_src = np.full((m, n), -1)
+        soft_src[soft, :n_c] = np.concatenate([lag_ext + 1] * 2 + [lag_ext + 2] * 2)
+        soft_scale = np.zeros((m, n))
+        soft_scale[soft, :n_c] = np.repeat([1.0 / self._beta_max, 1.0 / self._ay_max], 2 * n_p
+                                           )[:, None]
+        soft_src, soft_scale = soft_src.ravel()[a_flat], soft_scale.ravel()[a_flat]
+        self._ax_soft = np.flatnonzero(soft_src >= 0)
+        self._ax_soft_src = soft_src[self._ax_soft]
+        self._ax_soft_scale = soft_scale[self._ax_soft]
         p_pattern = np.zeros((n, n), dtype=bool)
         p_pattern[:n_c, :n_c] = np.triu(np.ones((n_c, n_c), dtype=bool))
         p_pattern[n_c, n_c] = True
-        self._p_pattern_t = p_pattern.T.copy()
-        self._p_csc = _csc_pattern(p_pattern)
+        self._p_csc, self._p_flat = _csc_order(p_pattern)
         self._p_dense = np.zeros((n, n))
         self._p_dense[n_c, n_c] = 2.0 * mp.rho                             # eq (39) rho eps^2
         self._r_block = 2.0 * mp.r * self._du_max ** 2 * np.eye(n_c)       # eq (39) R
@@ -158,40 +186,60 @@ class LateralMpc:
         self._l[n_c:2 * n_c], self._u[n_c:2 * n_c] = -1.0, 1.0
         self._l[-1] = 0.0
         self._q = np.zeros(n)
+        self._err = np.empty((n_p, 2))
+        self._free = np.empty((n_p, 4))
         self.reset()
 
     def reset(self) -> None:
-        """Forget the last steering and the solver's warm start (a new episode)."""
+        """Forget the last steering, the solver's warm start and the model (a new episode)."""
         self._u_prev = 0.0
         self._solver: osqp.OSQP | None = None
+        self._model_vx: float | None = None
+
+    def _discretise(self, vx: float, a_c: np.ndarray, b_c: np.ndarray, h_vec: np.ndarray) -> None:
+        """The horizon maps of speed vx (eq 38), self._maps (N_p, 6, 4): row k-1 maps
+        w = [vy, phi, r, u] (u held) at time 0 to [phi, beta, a_y] at prediction k, and to
+        K_Y sum_{i<k} F^i, whose product with the Y row h gives Y_k - Y_0 - k c_Y dt.
+
+        w_dot = F_c w, F_c = [[A, B], [0, 0]] (eq 37 without Y) has the exact zero-order hold
+        w_{k+1} = F w_k, F = exp(F_c dt); Y_dot = h w + c_Y (its row of A, constant over the
+        horizon) gives Y_{k+1} = Y_k + h K w_k + c_Y dt, K = int_0^dt exp(F_c s) ds. Both from
+        one exponential (C. Van Loan, IEEE TAC 23, 1978): exp([[F_c, I], [0, 0]] dt) =
+        [[F, K], [0, I]]. Also the step responses of [phi, beta, a_y] and, over their bounds,
+        the soft rows of the constraint matrix (eq 40)."""
+        van_loan = np.zeros((8, 8))
+        van_loan[:3, :3], van_loan[:3, 3] = a_c[:3, :3], b_c[:3]
+        van_loan[:4, 4:] = np.eye(4)
+        e = expm_taylor(van_loan * self.dt_s)
+        powers = _matrix_powers(e[:4, :4], self._n_p)                 # F^0 .. F^N_p
+        out = np.zeros((3, 4))                                        # [phi, beta, a_y] of w
+        out[0, 1] = 1.0
+        out[1, 0] = 1.0 / max(vx, self.params.vehicle.min_slip_speed_mps)
+        out[2] = h_vec[[0, 1, 2, 4]]                                  # a_y does not depend on Y
+        self._maps = np.concatenate([out @ powers[1:],
+                                     e[:3, 4:] @ np.cumsum(powers[:-1], axis=0)], axis=1)
+        # Responses to one normalised increment held from time 0: column u of the maps.
+        self._steps = self._maps[:, :, 3] * self._du_max
+        self._g_ext[1:, :3] = self._steps[:, :3]
+        self._ax[self._ax_soft] = (self._g_ext.ravel()[self._ax_soft_src]   # eq (40)
+                                   * self._ax_soft_scale)
+        self._model_vx = vx
 
     def _predict(self, ego: EgoState) -> tuple[np.ndarray, np.ndarray]:
-        """Free response (N_p, 4) of [phi, Y, beta, a_y] and its sensitivity (N_p, N_c, 4) to
-        each normalised increment, eq (38)."""
+        """Free response (N_p, 4) of [phi, beta, a_y, Y] over the horizon (the last steering
+        held) and its response (N_p, 4) to one normalised increment held from time 0 (the
+        Toeplitz sensitivities' g), eq (38)."""
         vx = ego.vx_mps
         a_c, b_c, c_c, h_vec = lateral_model(vx, ego.vy_mps, ego.yaw_rad, ego.yaw_rate_rps,
                                              self._u_prev, self.params.vehicle)
-        aug = np.zeros((6, 6))                                   # ZOH of [A B c] (eq 38)
-        aug[:4, :4], aug[:4, 4], aug[:4, 5] = a_c, b_c, c_c
-        e = expm_taylor(aug * self.dt_s)
-        a_t = np.zeros((5, 5))                                   # xi = [x; u_prev]
-        a_t[:4, :4], a_t[:4, 4], a_t[4, 4] = e[:4, :4], e[:4, 4], 1.0
-        out = np.zeros((4, 5))                                   # [phi, Y, beta, a_y] of xi
-        out[0, 1] = out[1, 3] = 1.0
-        out[2, 0] = 1.0 / max(vx, self.params.vehicle.min_slip_speed_mps)
-        out[3] = h_vec
-        cols = np.zeros((5, 3))                                  # xi0, B~ * du_max, c~
-        cols[:, 0] = (ego.vy_mps, ego.yaw_rad, ego.yaw_rate_rps, ego.y_m, self._u_prev)
-        cols[:4, 1], cols[4, 1] = e[:4, 4] * self._du_max, self._du_max
-        cols[:4, 2] = e[:4, 5]
-        seq = np.empty((self._n_p + 1, 5, 3))
-        seq[0] = cols
-        for k in range(self._n_p):
-            seq[k + 1] = a_t @ seq[k]
-        resp = out @ seq                                         # (N_p + 1, 4, 3)
-        free = resp[1:, :, 0] + np.cumsum(resp[:-1, :, 2], axis=0)
-        theta = resp[:-1, :, 1][self._lag] * self._causal        # (N_p, N_c, 4)
-        return free, theta
+        if self._model_vx is None or abs(vx - self._model_vx) > _VX_TOLERANCE_MPS:
+            self._discretise(vx, a_c, b_c, h_vec)
+        h_y = a_c[3, :3]                                              # Y row of A, eq (36)
+        resp = self._maps @ np.array((ego.vy_mps, ego.yaw_rad, ego.yaw_rate_rps, self._u_prev))
+        self._free[:, :3] = resp[:, :3]
+        self._free[:, 3] = ego.y_m + resp[:, 3:] @ h_y + self._ahead_s * c_c[3]
+        self._g_ext[1:, 3] = self._steps[:, 3:] @ h_y
+        return self._free, self._g_ext[1:]
 
     def update(self, ego: EgoState, plan: Plan) -> tuple[float, MpcDebug]:
         """The front-wheel angle (rad) for this period, eqs (39)-(43)."""
@@ -199,21 +247,16 @@ class LateralMpc:
         if plan.y_m.shape[0] != n_p + 1 or plan.yaw_rad.shape[0] != n_p + 1:
             raise ValueError(f"plan must have N_p + 1 = {n_p + 1} points, got {plan.y_m.shape[0]}")
         t0 = time.perf_counter()
-        free, theta = self._predict(ego)
+        free, _ = self._predict(ego)                              # g is read via g_ext's maps
         phi0 = ego.yaw_rad
-        ref = np.empty((n_p, 2))                                 # eq (39) y_ref, k = 1..N_p
-        d_yaw = np.asarray(plan.yaw_rad[1:], dtype=float) - phi0
-        ref[:, 0] = phi0 + np.arctan2(np.sin(d_yaw), np.cos(d_yaw))
-        ref[:, 1] = plan.y_m[1:]
-        th_y = theta[:, :, :2].transpose(0, 2, 1).reshape(2 * n_p, n_c)
-        err0 = (free[:, :2] - ref).reshape(2 * n_p)
+        d_yaw = np.asarray(plan.yaw_rad[1:], dtype=float) - phi0    # eq (39) y_ref, k = 1..N_p
+        self._err[:, 0] = free[:, 0] - phi0 - np.arctan2(np.sin(d_yaw), np.cos(d_yaw))
+        self._err[:, 1] = free[:, 3] - plan.y_m[1:]
+        th_y = self._g_ext.ravel()[self._theta_y_idx]                # (2 N_p, N_c)
         wth = th_y * self._w_y[:, None]
         self._p_dense[:n_c, :n_c] = 2.0 * (th_y.T @ wth) + self._r_block   # eq (39) Q and R
-        self._q[:n_c] = 2.0 * (wth.T @ err0)
-        beta = theta[:, :, 2] / self._beta_max                   # eq (40) sideslip
-        ay = theta[:, :, 3] / self._ay_max                       # eq (40) lateral accel
-        self._a_dense[self._soft, :n_c] = np.concatenate([beta, beta, ay, ay])
-        fb, fa = free[:, 2] / self._beta_max, free[:, 3] / self._ay_max
+        self._q[:n_c] = 2.0 * (wth.T @ self._err.ravel())
+        fb, fa = free[:, 1] / self._beta_max, free[:, 2] / self._ay_max   # eq (40)
         s0 = 2 * n_c
         self._u[s0:s0 + n_p] = 1.0 - fb
         self._l[s0 + n_p:s0 + 2 * n_p] = -1.0 - fb
@@ -221,12 +264,11 @@ class LateralMpc:
         self._l[s0 + 3 * n_p:s0 + 4 * n_p] = -1.0 - fa
         self._l[:n_c] = -self._delta_max - self._u_prev          # eq (41) U bounds
         self._u[:n_c] = self._delta_max - self._u_prev
-        px = self._p_dense.T[self._p_pattern_t]
-        ax = self._a_dense.T[self._a_pattern_t]
+        px = self._p_dense.ravel()[self._p_flat]
         if self._solver is None:
             self._solver = osqp.OSQP()
             p_csc, a_csc = self._p_csc.copy(), self._a_csc.copy()
-            p_csc.data, a_csc.data = px, ax
+            p_csc.data, a_csc.data = px, self._ax.copy()
             # OSQP's default tolerances; a fixed adaptive-rho interval (not OSQP's timed
             # "automatic" one) and the default time_limit (1e10 s: none).
             self._solver.setup(p_csc, self._q, a_csc, self._l, self._u, verbose=False,
@@ -234,7 +276,7 @@ class LateralMpc:
                                max_iter=self.params.mpc.max_iter, eps_abs=1e-3, eps_rel=1e-3,
                                adaptive_rho_interval=25, check_termination=5)
         else:
-            self._solver.update(q=self._q, l=self._l, u=self._u, Px=px, Ax=ax)
+            self._solver.update(q=self._q, l=self._l, u=self._u, Px=px, Ax=self._ax)
         res = self._solver.solve(raise_error=False)
         status = str(res.info.status)
         solved = res.info.status_val == osqp.SolverStatus.OSQP_SOLVED

@@ -23,15 +23,19 @@ import numpy as np
 
 from sumo_apf.footprint import half_extents
 from sumo_apf.params import Params
-from sumo_apf.planner import attraction, influence
-from sumo_apf.planner.decision import (DecisionInputs, DecisionState, candidate_lane, next_state,
-                                       target_speed_mps)
+from sumo_apf.planner import attraction
+from sumo_apf.planner.decision import (
+    DecisionInputs,
+    DecisionState,
+    candidate_lane,
+    next_state,
+    target_speed_mps,
+)
 from sumo_apf.planner.lane_check import NO_LANE, LaneSpacing, lane_spacing
 from sumo_apf.planner.obstacles import ObstacleArrays, touched_ahead
 from sumo_apf.planner.path import PathLimits, drivable_band_m, roll_out, speed_profile
 from sumo_apf.planner.plan import LK, Plan
-from sumo_apf.planner.resultant import ImprovedField, ObstacleTerms, obstacle_terms
-from sumo_apf.planner.road_field import road_force_y
+from sumo_apf.planner.resultant import ImprovedField, ObstacleModel, ObstacleTerms
 from sumo_apf.safety import braking_distance_m
 from sumo_apf.snapshot import Snapshot
 
@@ -45,6 +49,8 @@ class ImprovedApfPlanner:
         self._p = params
         self._dt = dt_s
         self._limits = PathLimits.of(params)
+        self._model = ObstacleModel(params)
+        self._t_s = np.arange(params.mpc.n_p + 1) * dt_s  # the path points' times
         self._state: DecisionState | None = None
 
     def reset(self) -> None:
@@ -62,14 +68,14 @@ class ImprovedApfPlanner:
         """The leader's zone-I range (19) were the ego at its desired speed: following ends beyond it."""
         sp = self._p.safety
         s_brake = float(braking_distance_m(desired_mps, leader_vx_mps, sp.a_be_mps2, sp.a_ob_mps2, sp.t_t_s))
-        rho0 = float(influence.min_turning_radius_m(desired_mps - leader_vx_mps, self._p.vehicle))
+        rho0 = float(self._model.turning.radius_m(desired_mps - leader_vx_mps))       # eq (17)
         return s_brake + self._p.apf.k_b * rho0  # eq (19) at v_e = desired speed
 
     def _terms_now(self, obs: ObstacleArrays, snap: Snapshot, s_steer_m: float) -> ObstacleTerms:
         """The obstacles' terms (22)-(28) at the ego now, shape (1, n)."""
         ego = snap.ego
         evx, evy = ego.earth_velocity
-        return obstacle_terms(self._p, obs, s_steer_m, [ego.x_m], [ego.y_m], [evx], [evy], [0.0])
+        return self._model.terms(obs, s_steer_m, [ego.x_m], [ego.y_m], [evx], [evy], [0.0])
 
     def _decide(self, state: DecisionState, obs: ObstacleArrays, snap: Snapshot
                 ) -> tuple[DecisionState, int | None, LaneSpacing, ObstacleTerms]:
@@ -102,7 +108,7 @@ class ImprovedApfPlanner:
         if new_lane != lane:                                  # S_steer of the new candidate lane
             spacing = self._spacing(obs, new_lane, snap)
             now = self._terms_now(obs, snap, spacing.s_steer_m)
-        field = ImprovedField(p, road, obs, road.lane_centre_m(new.lane), v_d, spacing.s_steer_m)
+        field = ImprovedField(self._model, road, obs, road.lane_centre_m(new.lane), v_d, spacing.s_steer_m)
         leader = self._leader(obs, new.lane, snap)
         leader_vx = float(obs.vx_mps[leader]) if leader is not None else v_d
         target = target_speed_mps(new, leader_vx, v_d)                  # eq (44)
@@ -114,7 +120,7 @@ class ImprovedApfPlanner:
         if cap < target:                                      # the safety rule beyond the paper
             target = cap
             path, t = self._path(field, snap, target)
-        debug = self._debug(now, snap, leader, spacing, new, cap)
+        debug = self._debug(field, now, snap, leader, spacing, new, cap)
         return Plan(path.x_m, path.y_m, path.yaw_rad, target, new.mode, new.lane, debug)
 
     @staticmethod
@@ -130,9 +136,9 @@ class ImprovedApfPlanner:
         speeds = speed_profile(ego.speed_mps, target_mps, n, self._dt, p.vehicle.accel_max_mps2,
                                p.vehicle.brake_max_mps2)
         path = roll_out(field, ego, speeds, self._dt, drivable_band_m(road, p.vehicle.width_m), self._limits)
-        return path, np.arange(n + 1) * self._dt
+        return path, self._t_s
 
-    def _debug(self, now: ObstacleTerms, snap: Snapshot, leader: int | None,
+    def _debug(self, field: ImprovedField, now: ObstacleTerms, snap: Snapshot, leader: int | None,
                spacing: LaneSpacing, state: DecisionState, cap_mps: float) -> dict[str, float]:
         """The force breakdown at the ego and the decision's quantities (nan where undefined)."""
         ego, apf = snap.ego, self._p.apf
@@ -141,7 +147,7 @@ class ImprovedApfPlanner:
         goal_x = ego.x_m + attraction.goal_ahead_m(apf, snap.desired_speed_mps)
         goal_y = snap.road.lane_centre_m(state.lane)
         att_x, att_y = attraction.attraction(ego.x_m, ego.y_m, goal_x, goal_y, gain)
-        road_y = road_force_y(ego.y_m, snap.road, apf)
+        road_y = field.road_force_y(ego.y_m)
         rep_x, rep_y = float(now.fx_n.sum()), float(now.fy_n.sum())
         inside = np.flatnonzero(now.in_range[0])
         threat = int(inside[np.argmin(now.d_m[0, inside])]) if inside.size else None

@@ -23,6 +23,7 @@ safety distance".
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -37,11 +38,27 @@ def stability_factor_s2pm2(vehicle: VehicleParams) -> float:
     return vehicle.mass_kg / (length * length) * (vehicle.a_m / k2 - vehicle.b_m / k1)  # eq (18)
 
 
+@dataclass(frozen=True)
+class TurningRadius:
+    """The minimum turning radius rho_0 (17) of one vehicle, its constants L, K (18) and delta_max
+    computed once (the planner evaluates it every step)."""
+    wheelbase_m: float
+    k_s2pm2: float
+    delta_max_rad: float
+
+    @classmethod
+    def of(cls, vehicle: VehicleParams) -> TurningRadius:
+        """The constants of ``vehicle``."""
+        return cls(vehicle.wheelbase_m, stability_factor_s2pm2(vehicle), math.radians(vehicle.delta_max_deg))
+
+    def radius_m(self, v_rel_mps):
+        """rho_0 = L (1 + K v^2) / delta_max at the relative speed v, eq (17)."""
+        return self.wheelbase_m * (1.0 + self.k_s2pm2 * np.square(v_rel_mps)) / self.delta_max_rad  # eq (17)
+
+
 def min_turning_radius_m(v_rel_mps, vehicle: VehicleParams):
-    """rho_0 = L (1 + K v^2) / delta_max at the relative speed v, eq (17)."""
-    k = stability_factor_s2pm2(vehicle)
-    delta_max = math.radians(vehicle.delta_max_deg)
-    return vehicle.wheelbase_m * (1.0 + k * np.square(v_rel_mps)) / delta_max  # eq (17)
+    """rho_0 (17) of ``vehicle`` at the relative speed v (one-off: see :class:`TurningRadius`)."""
+    return TurningRadius.of(vehicle).radius_m(v_rel_mps)
 
 
 def relative_angle_rad(dx_m, dy_m, rvx_mps, rvy_mps):

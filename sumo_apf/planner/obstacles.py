@@ -6,7 +6,7 @@ both lanes). Positions are centres, velocities earth-frame, the prediction const
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -17,7 +17,8 @@ from sumo_apf.snapshot import Obstacle, Road
 @dataclass(frozen=True)
 class ObstacleArrays:
     """Column arrays (shape (n,)) of the obstacles' centre, velocity, heading, size and mass, and the
-    half sizes (along X, along Y) of their footprints' bounding boxes."""
+    half sizes (along X, along Y) of their footprints' bounding boxes (one snapshot's: the
+    neighbours asked for are remembered)."""
     x_m: np.ndarray
     y_m: np.ndarray
     vx_mps: np.ndarray
@@ -28,6 +29,7 @@ class ObstacleArrays:
     mass_kg: np.ndarray
     half_x_m: np.ndarray
     half_y_m: np.ndarray
+    _neighbours: dict = field(default_factory=dict, init=False, repr=False, compare=False)
 
     @classmethod
     def of(cls, obstacles: tuple[Obstacle, ...]) -> ObstacleArrays:
@@ -54,14 +56,18 @@ class ObstacleArrays:
 
     def neighbours(self, lane: int, road: Road, x_m: float) -> tuple[int | None, int | None]:
         """Indices of the nearest obstacle of the lane ahead of X (centre strictly ahead: F) and
-        the nearest at or behind it (R); None where there is none."""
-        mask = self.in_lane(lane, road)
-        dx = self.x_m - x_m
-        ahead = np.flatnonzero(mask & (dx > 0.0))
-        behind = np.flatnonzero(mask & (dx <= 0.0))
-        front = int(ahead[np.argmin(dx[ahead])]) if ahead.size else None
-        rear = int(behind[np.argmax(dx[behind])]) if behind.size else None
-        return front, rear
+        the nearest at or behind it (R); None where there is none. Remembered per (lane, road, X):
+        a planner step asks for the same lane several times."""
+        key = (lane, road, x_m)
+        if key not in self._neighbours:
+            mask = self.in_lane(lane, road)
+            dx = self.x_m - x_m
+            ahead = mask & (dx > 0.0)
+            behind = mask & (dx <= 0.0)
+            front = int(np.where(ahead, dx, np.inf).argmin()) if ahead.any() else None
+            rear = int(np.where(behind, dx, -np.inf).argmax()) if behind.any() else None
+            self._neighbours[key] = front, rear
+        return self._neighbours[key]
 
 
 def touched_ahead(obs: ObstacleArrays, x_m: np.ndarray, y_m: np.ndarray, yaw_rad: np.ndarray,

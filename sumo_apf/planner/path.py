@@ -112,9 +112,12 @@ def _integrate(field: Field, x0: float, y0: float, vy0: float, speeds: list[floa
         vy_cap = v * sin_max                                  # heading bound
         vy_want = v * fy / f if f > 0.0 else 0.0
         vy_want = vy_cap if vy_want > vy_cap else (-vy_cap if vy_want < -vy_cap else vy_want)
-        vy_hi = _stopping_speed(y_hi - y, dvy_max, stop_steps)  # stop before the band's edges
-        vy_lo = -_stopping_speed(y - y_lo, dvy_max, stop_steps)
-        vy_want = vy_hi if vy_want > vy_hi else (vy_lo if vy_want < vy_lo else vy_want)
+        if vy_want > 0.0:                                     # stop before the band's edge ahead
+            vy_hi = _stopping_speed(y_hi - y, dvy_max, stop_steps)
+            vy_want = vy_hi if vy_want > vy_hi else vy_want
+        elif vy_want < 0.0:
+            vy_lo = -_stopping_speed(y - y_lo, dvy_max, stop_steps)
+            vy_want = vy_lo if vy_want < vy_lo else vy_want
         lo, hi = vy - dvy_max, vy + dvy_max                   # lateral acceleration bound
         vy = hi if vy_want > hi else (lo if vy_want < lo else vy_want)
         vy = v if vy > v else (-v if vy < -v else vy)

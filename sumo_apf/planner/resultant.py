@@ -44,49 +44,57 @@ class ObstacleTerms:
         return np.where(self.in_range, self.v_rel_mps, 0.0).max(axis=-1, initial=0.0)
 
 
-def obstacle_terms(params: Params, obs: ObstacleArrays, s_steer_m: float, x_m, y_m, vx_mps, vy_mps,
-                   t_s) -> ObstacleTerms:
-    """Obstacle terms for the ego at points (x, y) with velocity (vx, vy) at times t (shape (K,)), each
-    of shape (K, n); S_steer (7) of the candidate lane is held over the points."""
-    o, sp = obs, params.safety
-    ox, oy = o.predicted(np.asarray(t_s, dtype=float))
-    ex, ey = np.asarray(x_m, dtype=float)[:, None], np.asarray(y_m, dtype=float)[:, None]
-    evx, evy = np.asarray(vx_mps, dtype=float)[:, None], np.asarray(vy_mps, dtype=float)[:, None]
-    dx, dy = ox - ex, oy - ey
-    rvx, rvy = evx - o.vx_mps, evy - o.vy_mps
-    d = np.hypot(dx, dy)
-    v = np.hypot(rvx, rvy)
-    s_brake = np.where(dx > 0.0,
-                       braking_distance_m(evx, o.vx_mps, sp.a_be_mps2, sp.a_ob_mps2, sp.t_t_s),
-                       braking_distance_m(o.vx_mps, evx, sp.a_br_mps2, sp.a_be_mps2, sp.t_t_s))  # eq (8)
-    rho0 = influence.min_turning_radius_m(v, params.vehicle)                                    # eq (17)
-    beta = influence.relative_angle_rad(dx, dy, rvx, rvy)
-    r = influence.influence_range_m(d, beta, s_brake, s_steer_m, rho0, params.apf)           # eq (22)
-    threat = repulsion.threat_level(d, r, v, o.mass_kg, o.width_m, params.apf)               # eq (23)
-    fx, fy = repulsion.repulsive_force(dx, dy, rvx, rvy, r, threat, params.apf)              # eq (28)
-    return ObstacleTerms(d, v, s_brake, r, threat, fx, fy)
+class ObstacleModel:
+    """The obstacle terms (8), (17)-(28) of one parameter set; what depends only on the parameters
+    (the turning radius's constants, (17)-(18)) is computed once."""
+
+    def __init__(self, params: Params):
+        self.params = params
+        self.turning = influence.TurningRadius.of(params.vehicle)
+
+    def terms(self, obs: ObstacleArrays, s_steer_m: float, x_m, y_m, vx_mps, vy_mps, t_s) -> ObstacleTerms:
+        """Obstacle terms for the ego at points (x, y) with velocity (vx, vy) at times t (shape (K,)),
+        each of shape (K, n); S_steer (7) of the candidate lane is held over the points."""
+        o, sp, apf = obs, self.params.safety, self.params.apf
+        ox, oy = o.predicted(np.asarray(t_s, dtype=float))
+        ex, ey = np.asarray(x_m, dtype=float)[:, None], np.asarray(y_m, dtype=float)[:, None]
+        evx, evy = np.asarray(vx_mps, dtype=float)[:, None], np.asarray(vy_mps, dtype=float)[:, None]
+        dx, dy = ox - ex, oy - ey
+        rvx, rvy = evx - o.vx_mps, evy - o.vy_mps
+        d = np.hypot(dx, dy)
+        v = np.hypot(rvx, rvy)
+        ahead = dx > 0.0  # the ego follows an obstacle ahead (a_be, a_ob); one behind is R (a_br, a_be)
+        s_brake = braking_distance_m(np.where(ahead, evx, o.vx_mps), np.where(ahead, o.vx_mps, evx),
+                                     np.where(ahead, sp.a_be_mps2, sp.a_br_mps2),
+                                     np.where(ahead, sp.a_ob_mps2, sp.a_be_mps2), sp.t_t_s)      # eq (8)
+        rho0 = self.turning.radius_m(v)                                                         # eq (17)
+        beta = influence.relative_angle_rad(dx, dy, rvx, rvy)
+        r = influence.influence_range_m(d, beta, s_brake, s_steer_m, rho0, apf)                 # eq (22)
+        threat = repulsion.threat_level(d, r, v, o.mass_kg, o.width_m, apf)                     # eq (23)
+        fx, fy = repulsion.repulsive_force(dx, dy, rvx, rvy, r, threat, apf)                    # eq (28)
+        return ObstacleTerms(d, v, s_brake, r, threat, fx, fy)
 
 
 class ImprovedField:
     """The resultant (32) of one snapshot: road, obstacles, attraction to the goal on a lane."""
 
-    def __init__(self, params: Params, road: Road, obs: ObstacleArrays, goal_y_m: float,
+    def __init__(self, model: ObstacleModel, road: Road, obs: ObstacleArrays, goal_y_m: float,
                  desired_speed_mps: float, s_steer_m: float):
-        self._p = params
+        self._model = model
         self._obs = obs
         self._s_steer = s_steer_m
-        self.local_force = self._local_force_fn(road, goal_y_m, desired_speed_mps)
+        self.road_force_y = road_force_fn(road, model.params.apf)  # F_road,Y(Y), eq (16)
+        self.local_force = self._local_force_fn(goal_y_m, desired_speed_mps)
 
-    def _local_force_fn(self, road: Road, goal_y_m: float, desired_speed_mps: float):
+    def _local_force_fn(self, goal_y_m: float, desired_speed_mps: float):
         """``local_force(x, y, coupling)``: F_road + F_att at (x, y), eqs (16), (31), with ``coupling``
         |v| of (31) (0: out of range) and the goal ahead of (x, y) on the target lane."""
-        apf = self._p.apf
+        apf = self._model.params.apf
         goal_ahead = attraction.goal_ahead_m(apf, desired_speed_mps)
-        road_y = road_force_fn(road, apf)
+        road_y, gain_of, attract = self.road_force_y, attraction.attraction_gain, attraction.attraction
 
         def local_force(x_m: float, y_m: float, coupling: float) -> tuple[float, float]:
-            gain = attraction.attraction_gain(apf, coupling)
-            fx, fy = attraction.attraction(x_m, y_m, x_m + goal_ahead, goal_y_m, gain)
+            fx, fy = attract(x_m, y_m, x_m + goal_ahead, goal_y_m, gain_of(apf, coupling))
             return fx, fy + road_y(y_m)
 
         return local_force
@@ -96,5 +104,5 @@ class ImprovedField:
         if self._obs.n == 0:
             zero = np.zeros(np.shape(x_m))
             return zero, zero, zero
-        terms = obstacle_terms(self._p, self._obs, self._s_steer, x_m, y_m, vx_mps, vy_mps, t_s)
+        terms = self._model.terms(self._obs, self._s_steer, x_m, y_m, vx_mps, vy_mps, t_s)
         return terms.fx_n.sum(axis=-1), terms.fy_n.sum(axis=-1), terms.v_rel_in_range_mps()

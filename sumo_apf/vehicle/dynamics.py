@@ -79,17 +79,27 @@ def derivatives(x: State, u: tuple[float, float], vehicle: VehicleParams) -> Sta
             (a_cmd - ax) / vehicle.drive_lag_s)                    # first-order drive lag
 
 
+def lateral_coefficients(vx: float, vehicle: VehicleParams
+                         ) -> tuple[tuple[float, float, float, float], tuple[float, float]]:
+    """The lateral dynamics at a held vx, exactly (the tyres are linear): [vy_dot, r_dot] =
+    [[a_vv, a_vr], [a_rv, a_rr]] [vy, r] + [b_v, b_r] delta, eqs (33)-(35); returns
+    ((a_vv, a_vr, a_rv, a_rr), (b_v, b_r)) with the slip-speed floor of :func:`tyre_forces`."""
+    v_s = max(vx, vehicle.min_slip_speed_mps)
+    k_delta = min(max(vx, 0.0), v_s) / v_s            # d alpha_f / d delta, eq (35)
+    m, iz, a, b = vehicle.mass_kg, vehicle.iz_kgm2, vehicle.a_m, vehicle.b_m
+    cf, cr = 2.0 * vehicle.c_yf_npr, 2.0 * vehicle.c_yr_npr  # two tyres per axle, eq (35)
+    a_vv = -(cf + cr) / (m * v_s)                     # eq (35) y: 2 (F_yf + F_yr) / m
+    a_vr = -vx - (a * cf - b * cr) / (m * v_s)        # ... and -vx r of eq (33)
+    a_rv = -(a * cf - b * cr) / (iz * v_s)            # eq (35) yaw: 2 (a F_yf - b F_yr) / I_z
+    a_rr = -(a * a * cf + b * b * cr) / (iz * v_s)
+    return (a_vv, a_vr, a_rv, a_rr), (cf * k_delta / m, a * cf * k_delta / iz)
+
+
 def stiffest_rate_1ps(vehicle: VehicleParams) -> float:
     """An upper bound (1/s) of the model's fastest mode: the Frobenius norm of the lateral
     Jacobian at the slip-speed floor, or the drive lag's 1/tau."""
-    v = vehicle.min_slip_speed_mps
-    m, iz, a, b = vehicle.mass_kg, vehicle.iz_kgm2, vehicle.a_m, vehicle.b_m
-    cf, cr = 2.0 * vehicle.c_yf_npr, 2.0 * vehicle.c_yr_npr
-    a11 = (cf + cr) / (m * v)
-    a12 = v + (a * cf - b * cr) / (m * v)
-    a21 = (a * cf - b * cr) / (iz * v)
-    a22 = (a * a * cf + b * b * cr) / (iz * v)
-    return max(math.sqrt(a11 * a11 + a12 * a12 + a21 * a21 + a22 * a22), 1.0 / vehicle.drive_lag_s)
+    a_lat, _b = lateral_coefficients(vehicle.min_slip_speed_mps, vehicle)
+    return max(math.sqrt(sum(c * c for c in a_lat)), 1.0 / vehicle.drive_lag_s)
 
 
 def _rk4(x: State, u: tuple[float, float], h: float, vehicle: VehicleParams) -> State:

@@ -46,6 +46,70 @@ def test_linearisation_matches_the_textbook_bicycle_matrices():
     assert h_vec @ np.append(x0, u0) == pytest.approx(d[1] + vx * r, rel=1e-9)  # a_y
 
 
+@pytest.mark.parametrize("vx", [1.5, 18.0, 35.0])
+def test_analytic_linearisation_equals_the_plants_jacobian(vx):
+    """Eq (37): the analytic A, B equal central differences of the plant's own f (eqs 35-36),
+    also below the 3 m/s slip-speed floor (where the steering gain is vx / v_s)."""
+    veh = build_params().vehicle
+    z0 = np.array((0.2, 0.1, 0.05, 0.015))                      # vy, phi, r, delta
+
+    def f(z):
+        d = derivatives((vx, z[0], z[1], z[2], 0.0, 0.0, 0.0), (z[3], 0.0), veh)
+        return np.array((d[1], d[2], d[3], d[5]))
+
+    jac = np.empty((4, 4))
+    for i, step in enumerate((1e-4, 1e-5, 1e-5, 1e-5)):
+        dz = np.zeros(4)
+        dz[i] = step
+        jac[:, i] = (f(z0 + dz) - f(z0 - dz)) / (2 * step)
+    a_mat, b_vec, c_vec, _ = lateral_model(vx, *z0, veh)
+    np.testing.assert_allclose(a_mat[:, :3], jac[:, :3], rtol=1e-7, atol=1e-8)
+    np.testing.assert_allclose(b_vec, jac[:, 3], rtol=1e-7, atol=1e-8)
+    x0 = np.array((z0[0], z0[1], z0[2], 0.0))
+    np.testing.assert_allclose(a_mat @ x0 + b_vec * z0[3] + c_vec, f(z0), rtol=1e-12, atol=1e-12)
+
+
+def zoh_horizon(params, ego, u_prev):
+    """[phi, beta, a_y, Y] over N_p periods of the exact zero-order hold (scipy's expm of the
+    linearised model, eq 38) with u_prev held, and with u_prev + du_max held, stepped one
+    period at a time."""
+    veh, n_p = params.vehicle, params.mpc.n_p
+    du_max = math.radians(params.mpc.d_delta_max_dps) * DT_S
+    a_mat, b_vec, c_vec, h_vec = lateral_model(ego.vx_mps, ego.vy_mps, ego.yaw_rad,
+                                               ego.yaw_rate_rps, u_prev, veh)
+    aug = np.zeros((6, 6))
+    aug[:4, :4], aug[:4, 4], aug[:4, 5] = a_mat, b_vec, c_vec
+    e = scipy.linalg.expm(aug * DT_S)
+    runs = []
+    for u in (u_prev, u_prev + du_max):
+        x = np.array((ego.vy_mps, ego.yaw_rad, ego.yaw_rate_rps, ego.y_m))
+        rows = []
+        for _ in range(n_p):
+            x = e[:4, :4] @ x + e[:4, 4] * u + e[:4, 5]
+            rows.append((x[1], x[0] / ego.vx_mps, h_vec @ np.append(x, u), x[3]))
+        runs.append(np.array(rows))
+    return runs[0], runs[1] - runs[0]
+
+
+def test_condensed_horizon_equals_stepping_the_zero_order_hold():
+    """Eq (38): the free response and the response to one increment of the condensed horizon
+    (Van Loan exponential, powers of the transition) equal stepping the exact ZOH model; after
+    a speed change beyond the model's 1 mm/s reuse tolerance, again at the new speed."""
+    params = build_params()
+    mpc = LateralMpc(params, DT_S)
+    ego = EgoState(x_m=0.0, y_m=0.4, yaw_rad=0.03, vx_mps=22.0, vy_mps=0.05,
+                   yaw_rate_rps=0.01)
+    u_prev, _ = mpc.update(ego, straight_plan(params, 1.0))
+    assert u_prev != 0.0
+    for vx in (22.0, 14.0):
+        moved = EgoState(x_m=0.0, y_m=0.5, yaw_rad=0.04, vx_mps=vx, vy_mps=0.06,
+                         yaw_rate_rps=0.012)
+        free, step = mpc._predict(moved)
+        want_free, want_step = zoh_horizon(params, moved, u_prev)
+        np.testing.assert_allclose(free, want_free, rtol=1e-9, atol=1e-12)
+        np.testing.assert_allclose(step, want_step, rtol=1e-7, atol=1e-12)
+
+
 def test_zero_order_hold_matches_scipy_expm():
     """Eq (38) discretisation: the scaled Taylor series equals the matrix exponential."""
     params = build_params()

@@ -7,11 +7,12 @@ import pytest
 
 from sumo_apf.params import Params
 from sumo_apf.planner.obstacles import ObstacleArrays
-from sumo_apf.planner.resultant import ImprovedField, obstacle_terms
+from sumo_apf.planner.resultant import ImprovedField, ObstacleModel
 from sumo_apf.planner.road_field import road_force_y
 from sumo_apf.snapshot import Obstacle, Road
 
 P = Params()
+MODEL = ObstacleModel(P)
 ROAD = Road()
 S_BRAKE = 400 / 10.94 + 10 - 100 / 10.94           # eq (8): 37.42 m
 RHO0_10 = 2.91 * (1 + 1.0998e-3 * 100) / math.radians(25.0)
@@ -20,7 +21,7 @@ T_10 = 1.18e-8 * 1270 * 1.8 * math.exp(10.0)        # eq (23) at |v| = 10 m/s
 
 def at_ego(obstacles, s_steer=0.0, ego_vx=20.0):
     obs = ObstacleArrays.of(tuple(obstacles))
-    return obstacle_terms(P, obs, s_steer, [0.0], [-1.875], [ego_vx], [0.0], [0.0])
+    return MODEL.terms(obs, s_steer, [0.0], [-1.875], [ego_vx], [0.0], [0.0])
 
 
 def ob(x_m, vx_mps=10.0, y_m=-1.875):
@@ -53,14 +54,14 @@ def test_a_faster_vehicle_behind_is_the_follower_of_eq8():
 
 def test_terms_broadcast_over_points_and_obstacles_and_predict_at_constant_velocity():
     obs = ObstacleArrays.of((ob(37.0), ob(60.0, y_m=1.875)))
-    t = obstacle_terms(P, obs, 0.0, np.zeros(3), np.full(3, -1.875), np.full(3, 20.0), np.zeros(3),
+    t = MODEL.terms(obs, 0.0, np.zeros(3), np.full(3, -1.875), np.full(3, 20.0), np.zeros(3),
                        np.array([0.0, 1.0, 2.0]))
     assert t.d_m.shape == (3, 2)
     assert t.d_m[:, 0] == pytest.approx([37.0, 47.0, 57.0])  # OB moves on at 10 m/s, the ego held still
 
 
 def test_field_local_part_is_road_plus_attraction():
-    field = ImprovedField(P, ROAD, ObstacleArrays.of(()), 1.875, 20.0, 0.0)
+    field = ImprovedField(MODEL, ROAD, ObstacleArrays.of(()), 1.875, 20.0, 0.0)
     fx, fy = field.local_force(10.0, -1.875, 0.0)
     assert (fx, fy) == pytest.approx((8 * 40.0, 8 * 3.75 + road_force_y(-1.875, ROAD, P.apf)))
     fx_in, _ = field.local_force(10.0, -1.875, 10.0)  # eq (31) inside a range, |v| = 10 m/s
