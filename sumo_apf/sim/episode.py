@@ -146,7 +146,7 @@ def simulate(scenario: Scenario, seed: int, keep_tables: bool = True,
             ego = _setup(bridge, scenario, rng, road)
             driver = make_driver(params, scenario.planner_kind, road, dt, watch)
             perception = Perception(params.perception, dt, rng)
-            desired = scenario.ego.speed_kmh / 3.6
+            desired = scenario.ego.speed_mps
             for k in range(scenario.n_steps):
                 t = k * dt
                 watch.start()
@@ -203,7 +203,7 @@ def _setup(bridge: SumoBridge, scenario: Scenario, rng: np.random.Generator, roa
             raise SumoError(f"actor {a.spec.id!r} is not on the road at t = 0")
         occupied.append((x - 0.5 * a.spec.length_m, x + 0.5 * a.spec.length_m))
     driven_by_sumo = scenario.planner_kind == "sumo"
-    bridge.add_ego(EGO_ID, spec.lane, cg_x, spec.speed_kmh / 3.6, driven_by_sumo)
+    bridge.add_ego(EGO_ID, spec.lane, cg_x, spec.speed_mps, driven_by_sumo)
     traffic = scenario.traffic
     if traffic.flow_vph_per_lane > 0:
         bridge.add_background_traffic(traffic.flow_vph_per_lane, traffic.speed_kmh / 3.6,
@@ -213,7 +213,7 @@ def _setup(bridge: SumoBridge, scenario: Scenario, rng: np.random.Generator, roa
     if driven_by_sumo:
         return bridge.ego_state_from_sumo()
     return EgoState(x_m=cg_x, y_m=road.lane_centre_m(spec.lane), yaw_rad=0.0,
-                    vx_mps=spec.speed_kmh / 3.6)
+                    vx_mps=spec.speed_mps)
 
 
 def _result(scenario: Scenario, seed: int, rec: _Recorder, error: str | None,

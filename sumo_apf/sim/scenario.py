@@ -45,6 +45,11 @@ class EgoSpec:
     speed_kmh: float
     start_m: float
 
+    @property
+    def speed_mps(self) -> float:
+        """The initial = desired speed in m/s."""
+        return self.speed_kmh / 3.6
+
 
 @dataclass(frozen=True)
 class ActorSpec:

@@ -46,3 +46,12 @@ def test_sumocfg_runs() -> None:
     done = subprocess.run([str(binary("sumo")), "-c", str(cfg), "--end", "1", "--no-step-log"],
                           capture_output=True, text=True)
     assert done.returncode == 0, done.stderr
+
+
+def test_the_planners_default_road_is_the_network():
+    """Road()'s defaults (used by the planner tests) are the committed network's lanes."""
+    from sumo_apf.sim.network import load_network
+    from sumo_apf.snapshot import Road
+
+    net = load_network()
+    assert net.road == Road() and net.length_m == 3000.0 and net.edge_id == "road"
