@@ -17,13 +17,14 @@ from typing import Any
 import numpy as np
 
 from sumo_apf import footprint, metrics, report
+from sumo_apf.planner.obstacles import ObstacleArrays
 from sumo_apf.sim.bridge import BridgeConfig, SumoBridge, SumoError
 from sumo_apf.sim.drivers import Decision, make_driver
 from sumo_apf.sim.network import load_network
 from sumo_apf.sim.perception import Perception
 from sumo_apf.sim.scenario import Scenario, resolve_actors
 from sumo_apf.sim.stopwatch import Stopwatch
-from sumo_apf.snapshot import Obstacle, Snapshot
+from sumo_apf.snapshot import Snapshot
 from sumo_apf.vehicle.state import EgoState
 
 EGO_ID = "ego"
@@ -107,15 +108,6 @@ class _Recorder:
         return dict(zip(report.ACTORS_COLUMNS, cols))
 
 
-def _arrays(obstacles: tuple[Obstacle, ...]) -> tuple[np.ndarray, ...]:
-    """Centre x, y, yaw, length, width, speed of the obstacles as arrays."""
-    if not obstacles:
-        return tuple(np.empty(0) for _ in range(6))
-    a = np.array([(o.x_m, o.y_m, o.yaw_rad, o.length_m, o.width_m, math.hypot(o.vx_mps, o.vy_mps))
-                  for o in obstacles])
-    return tuple(a.T)
-
-
 def run_episode(scenario: Scenario, seed: int, out_dir: Path | None = None, plots: bool = False,
                 profile_s: dict[str, float] | None = None, gui: bool = False) -> dict[str, Any]:
     """Runs one episode; returns its metrics row (METRICS_COLUMNS). With ``out_dir`` the
@@ -152,7 +144,10 @@ def simulate(scenario: Scenario, seed: int, keep_tables: bool = True,
                 watch.start()
                 truth = bridge.obstacles()
                 watch.lap("sense")
-                xs, ys, yaws, lens, wids, speeds = _arrays(truth)
+                seen = ObstacleArrays.of(truth)
+                xs, ys, yaws, lens, wids = (seen.x_m, seen.y_m, seen.yaw_rad, seen.length_m,
+                                            seen.width_m)
+                speeds = np.hypot(seen.vx_mps, seen.vy_mps)
                 c, s = math.cos(ego.yaw_rad), math.sin(ego.yaw_rad)
                 ego_box = (ego.x_m + centre_ahead_m * c, ego.y_m + centre_ahead_m * s,
                            ego.yaw_rad, vp.length_m, vp.width_m)
@@ -221,12 +216,12 @@ def _result(scenario: Scenario, seed: int, rec: _Recorder, error: str | None,
             keep_tables: bool) -> EpisodeResult:
     """The metrics row (and tables) of a finished loop; ``error`` set: the loop failed."""
     vp = scenario.params.vehicle
+    traj = rec.trajectory()
     if error is not None:
         row = metrics.error_row(scenario.name, scenario.planner_kind, seed, error)
         row.update(ego_length_m=vp.length_m, ego_width_m=vp.width_m, sim_time_s=rec.n * dt,
                    wall_time_s=wall_s)
     else:
-        traj = rec.trajectory()
         n = rec.n
         track = metrics.EgoTrack(
             time_s=traj["time_s"], x_m=traj["x_m"], y_m=traj["y_m"],
@@ -243,7 +238,7 @@ def _result(scenario: Scenario, seed: int, rec: _Recorder, error: str | None,
                                   vp.width_m, rec.n * dt, wall_s)
     if not keep_tables:
         return EpisodeResult(row=row)
-    return EpisodeResult(row=row, trajectory=rec.trajectory(), actors=rec.actors())
+    return EpisodeResult(row=row, trajectory=traj, actors=rec.actors())
 
 
 def write_outputs(out_dir: Path, result: EpisodeResult, plots: bool,
