@@ -33,7 +33,7 @@ def _overrides(pairs: Sequence[str]) -> dict[str, Any]:
 
 
 def _check_seed(seed: int) -> None:
-    from sumo_apf.sim.scenario import MAX_SEED
+    from sumo_apf.io.scenario import MAX_SEED
 
     if not 0 <= seed <= MAX_SEED:
         raise InputError(f"--seed: {seed} is not in 0..{MAX_SEED}")
@@ -45,7 +45,7 @@ def _default_out(path: Path) -> Path:
 
 def _cmd_scenario(args: argparse.Namespace) -> int:
     from sumo_apf.sim.episode import run_episode
-    from sumo_apf.sim.scenario import load_scenario
+    from sumo_apf.io.scenario import load_scenario
 
     scenario = load_scenario(args.file, _overrides(args.set))
     _check_seed(args.seed)
@@ -59,7 +59,7 @@ def _cmd_scenario(args: argparse.Namespace) -> int:
 
 def _cmd_gui(args: argparse.Namespace) -> int:
     from sumo_apf.sim.episode import run_episode
-    from sumo_apf.sim.scenario import load_scenario
+    from sumo_apf.io.scenario import load_scenario
 
     scenario = load_scenario(args.file, _overrides(args.set))
     _check_seed(args.seed)
@@ -69,7 +69,7 @@ def _cmd_gui(args: argparse.Namespace) -> int:
 
 
 def _cmd_sweep(args: argparse.Namespace) -> int:
-    from sumo_apf.sweep import run_sweep
+    from sumo_apf.batch.sweep import run_sweep
 
     result = run_sweep(args.file, args.out, args.executor, args.workers, args.address, args.resume)
     print(result)
@@ -77,7 +77,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
 
 
 def _cmd_bench(args: argparse.Namespace) -> int:
-    from sumo_apf.bench import run_bench
+    from sumo_apf.batch.bench import run_bench
 
     run_bench(quick=args.quick, out_dir=args.out or Path("results") / "bench")
     return 0

@@ -5,7 +5,7 @@ import os
 import pytest
 
 from sumo_apf.errors import InputError
-from sumo_apf.executors import ExecutorSpec, open_executor
+from sumo_apf.batch.executors import ExecutorSpec, open_executor
 
 DIES_ON = 3       # the item whose worker process exits abruptly
 RAISES_ON = 5     # the item whose task raises

@@ -1,10 +1,10 @@
-"""Oriented-rectangle footprints (sumo_apf.footprint): corners, separating-axis overlap, distance."""
+"""Oriented-rectangle footprints (sumo_apf.analysis.footprint): corners, separating-axis overlap, distance."""
 import math
 
 import numpy as np
 import pytest
 
-from sumo_apf.footprint import Rect, corners, distance, half_extents, overlaps
+from sumo_apf.analysis.footprint import Rect, corners, distance, half_extents, overlaps
 
 SQRT2 = math.sqrt(2.0)
 

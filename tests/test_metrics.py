@@ -1,11 +1,11 @@
-"""Safety and comfort measures (sumo_apf.metrics): TTC, TET, TIT (Minderhoud & Bovy 2001), DRAC,
+"""Safety and comfort measures (sumo_apf.analysis.metrics): TTC, TET, TIT (Minderhoud & Bovy 2001), DRAC,
 the leader, density, lane changes, metrics.csv rows."""
 import math
 
 import numpy as np
 import pytest
 
-from sumo_apf.metrics import (EPISODE_METRICS, METRIC_NAMES, METRICS_COLUMNS, EgoTrack,
+from sumo_apf.analysis.metrics import (EPISODE_METRICS, METRIC_NAMES, METRICS_COLUMNS, EgoTrack,
                               density_veh_per_km, drac_series, episode_metrics, episode_row,
                               error_row, lane_changes, leader, tet, tit, ttc_series)
 

@@ -1,4 +1,4 @@
-"""CSV writing (sumo_apf.report): CONTRACT columns, cell formats, atomic and streaming writes."""
+"""CSV writing (sumo_apf.io.report): CONTRACT columns, cell formats, atomic and streaming writes."""
 import csv
 import math
 import os
@@ -11,7 +11,7 @@ import time
 import numpy as np
 import pytest
 
-from sumo_apf.report import (ACTORS_COLUMNS, TRAJECTORY_COLUMNS, append_row, format_cell, read_rows,
+from sumo_apf.io.report import (ACTORS_COLUMNS, TRAJECTORY_COLUMNS, append_row, format_cell, read_rows,
                              write_csv)
 
 
@@ -93,7 +93,7 @@ def test_readers_never_see_a_partial_file(tmp_path):
     target.write_bytes(v1)
     writer = textwrap.dedent(f"""
         import numpy as np, time
-        from sumo_apf.report import write_csv
+        from sumo_apf.io.report import write_csv
         end = time.monotonic() + 1.5
         k = 0
         while time.monotonic() < end:
@@ -149,7 +149,7 @@ def test_a_torn_last_line_is_dropped_on_read_and_cut_on_append(tmp_path):
 def test_a_killed_appender_leaves_only_whole_rows(tmp_path):
     path = tmp_path / "episodes.csv"
     appender = textwrap.dedent(f"""
-        from sumo_apf.report import append_row
+        from sumo_apf.io.report import append_row
         cols = ("seed", "status", "note", "x_m")
         i = 0
         while True:

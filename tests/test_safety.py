@@ -3,7 +3,7 @@ a = 5.47 m/s^2, d_0 = 3 m, T_t = 1 s; lane-change time t = 2.5 s)."""
 import numpy as np
 import pytest
 
-from sumo_apf import safety
+from sumo_apf.planner import safety_distance as safety
 from sumo_apf.params import Params
 
 P = Params().safety

@@ -4,7 +4,7 @@ import math
 
 import pytest
 
-from sumo_apf import summary
+from sumo_apf.analysis import summary
 
 T975_DF1 = 12.706205  # Student-t 0.975 quantile, 1 degree of freedom (table value)
 T975_DF3 = 3.182446   # ... 3 degrees of freedom

@@ -13,10 +13,10 @@ from pathlib import Path
 
 import pytest
 
-from sumo_apf import report
+from sumo_apf.io import report
 from sumo_apf.errors import InputError
-from sumo_apf.metrics import METRICS_COLUMNS
-from sumo_apf.sweep import load_sweep, run_sweep
+from sumo_apf.analysis.metrics import METRICS_COLUMNS
+from sumo_apf.batch.sweep import load_sweep, run_sweep
 
 # modelled on experiments/scenarios/random_overtake.toml, 4 s long
 SHORT_SCENARIO = """
@@ -111,7 +111,7 @@ def test_killed_sweep_resumes_to_the_uninterrupted_result(baseline, tmp_path):
     _, rows = baseline
     sweep_file = write_sweep(tmp_path, GRID_AXES, GRID_SEEDS)
     out = tmp_path / "out"
-    code = ("import sys; from pathlib import Path; from sumo_apf.sweep import run_sweep; "
+    code = ("import sys; from pathlib import Path; from sumo_apf.batch.sweep import run_sweep; "
             "run_sweep(Path(sys.argv[1]), Path(sys.argv[2]), workers=1)")
     proc = subprocess.Popen([sys.executable, "-c", code, str(sweep_file), str(out)],
                             start_new_session=True, stderr=subprocess.DEVNULL)

@@ -21,7 +21,7 @@ import math
 
 import numpy as np
 
-from sumo_apf.footprint import half_extents
+from sumo_apf.analysis.footprint import half_extents
 from sumo_apf.params import Params
 from sumo_apf.planner import attraction
 from sumo_apf.planner.decision import (
@@ -36,7 +36,7 @@ from sumo_apf.planner.obstacles import ObstacleArrays, touched_ahead
 from sumo_apf.planner.path import PathLimits, drivable_band_m, roll_out, speed_profile
 from sumo_apf.planner.plan import LK, Plan
 from sumo_apf.planner.resultant import ImprovedField, ObstacleModel, ObstacleTerms
-from sumo_apf.safety import braking_distance_m
+from sumo_apf.planner.safety_distance import braking_distance_m
 from sumo_apf.snapshot import Snapshot
 
 

@@ -8,14 +8,14 @@ Documented choices:
 - A gap is the longitudinal distance between the centres (Scenario 3's "distance between E and F",
   20 m at the start); a vehicle exactly alongside counts as R.
 - A missing neighbour puts no condition and contributes 0 to S_steer (an empty lane: S_steer = 0).
-- |Delta L| <= d_0 counts as Delta L = 0: no lane change (see :mod:`sumo_apf.safety`).
+- |Delta L| <= d_0 counts as Delta L = 0: no lane change (see :mod:`sumo_apf.planner.safety_distance`).
 """
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
 
-from sumo_apf import safety
+from sumo_apf.planner import safety_distance as safety
 from sumo_apf.params import SafetyParams
 from sumo_apf.planner.obstacles import ObstacleArrays
 from sumo_apf.snapshot import Road

@@ -10,7 +10,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from sumo_apf.footprint import half_extents
+from sumo_apf.analysis.footprint import half_extents
 from sumo_apf.snapshot import Obstacle, Road
 
 

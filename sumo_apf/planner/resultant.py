@@ -18,7 +18,7 @@ from sumo_apf.params import Params
 from sumo_apf.planner import attraction, influence, repulsion
 from sumo_apf.planner.obstacles import ObstacleArrays
 from sumo_apf.planner.road_field import road_force_fn
-from sumo_apf.safety import braking_distance_m
+from sumo_apf.planner.safety_distance import braking_distance_m
 from sumo_apf.snapshot import Road
 
 

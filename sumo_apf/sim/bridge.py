@@ -2,7 +2,7 @@
 
 Headless runs use libsumo (SUMO in this process: one simulation per process at a time, started and
 closed as often as needed, never shared across threads); ``gui=True`` runs sumo-gui through TraCI.
-Every conversion goes through :mod:`sumo_apf.frames`: SUMO positions a vehicle by its front-bumper
+Every conversion goes through :mod:`sumo_apf.sim.frames`: SUMO positions a vehicle by its front-bumper
 centre and heads it by the navigational angle (deg, 0 = north, clockwise); we use centres (the
 ego: its centre of gravity) and the mathematical yaw.
 
@@ -32,7 +32,7 @@ import numpy as np
 import traci
 from libsumo import constants as tc
 
-from sumo_apf.frames import centre_from_front, front_bumper, nav_angle_deg, yaw_rad
+from sumo_apf.sim.frames import centre_from_front, front_bumper, nav_angle_deg, yaw_rad
 from sumo_apf.params import Params
 from sumo_apf.sim.network import NET_FILE, VTYPES_FILE
 from sumo_apf.sim.sumo_paths import binary

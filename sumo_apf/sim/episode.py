@@ -16,13 +16,14 @@ from typing import Any
 
 import numpy as np
 
-from sumo_apf import footprint, metrics, report
+from sumo_apf.analysis import footprint, metrics
+from sumo_apf.io import report
 from sumo_apf.planner.obstacles import ObstacleArrays
 from sumo_apf.sim.bridge import BridgeConfig, SumoBridge, SumoError
 from sumo_apf.sim.drivers import Decision, make_driver
 from sumo_apf.sim.network import load_network
 from sumo_apf.sim.perception import Perception
-from sumo_apf.sim.scenario import Scenario, resolve_actors
+from sumo_apf.io.scenario import Scenario, resolve_actors
 from sumo_apf.sim.stopwatch import Stopwatch
 from sumo_apf.snapshot import Snapshot
 from sumo_apf.vehicle.state import EgoState
@@ -250,7 +251,7 @@ def write_outputs(out_dir: Path, result: EpisodeResult, plots: bool,
     report.write_csv(written[1], report.ACTORS_COLUMNS, result.actors)
     report.write_csv(written[2], metrics.METRICS_COLUMNS, [result.row])
     if plots and result.trajectory and len(result.trajectory["time_s"]):
-        from sumo_apf import plots as figures
+        from sumo_apf.analysis import plots as figures
         written += figures.plot_episode(out_dir, result.trajectory, result.actors,
                                         load_network().road, scenario.params.vehicle)
     return written

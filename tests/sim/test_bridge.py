@@ -10,7 +10,7 @@ import libsumo
 import numpy as np
 import pytest
 
-from sumo_apf.frames import front_bumper, nav_angle_deg
+from sumo_apf.sim.frames import front_bumper, nav_angle_deg
 from sumo_apf.params import build_params
 from sumo_apf.sim.bridge import BridgeConfig, SumoBridge, SumoError, krauss_safe_speed_mps
 from sumo_apf.vehicle.state import EgoState

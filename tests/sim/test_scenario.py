@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from sumo_apf.errors import InputError
-from sumo_apf.sim.scenario import is_valid_key, load_scenario, resolve_actors
+from sumo_apf.io.scenario import is_valid_key, load_scenario, resolve_actors
 
 SCENARIOS = Path(__file__).resolve().parents[2] / "experiments" / "scenarios"
 

@@ -22,8 +22,8 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 
-from sumo_apf import report
-from sumo_apf.footprint import corners
+from sumo_apf.io import report
+from sumo_apf.analysis.footprint import corners
 from sumo_apf.params import G_MPS2, VehicleParams
 from sumo_apf.snapshot import Road
 

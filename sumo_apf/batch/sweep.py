@@ -18,7 +18,7 @@ Outputs in the out dir (default ``results/<sweep file stem>/``):
   (axis point, seed) pairs missing from it are run (error rows count as done: delete them to
   re-run them). Rows of pairs that are not in the grid (an edited sweep file) are kept at the end
   and left out of the summary; a duplicated pair keeps its first row.
-- ``summary.csv`` (:mod:`sumo_apf.summary`) and figures (:mod:`sumo_apf.sweep_plots`).
+- ``summary.csv`` (:mod:`sumo_apf.analysis.summary`) and figures (:mod:`sumo_apf.analysis.sweep_plots`).
 An episode that raises, or whose worker process dies, becomes a status ``error`` row with a
 one-line reason; the sweep goes on.
 """
@@ -35,12 +35,13 @@ from typing import Any
 
 from tqdm import tqdm
 
-from sumo_apf import report, summary, sweep_plots
+from sumo_apf.analysis import summary, sweep_plots
+from sumo_apf.io import report
 from sumo_apf.errors import InputError
-from sumo_apf.executors import EXECUTOR_KINDS, Executor, ExecutorSpec, open_executor
-from sumo_apf.metrics import METRIC_NAMES, METRICS_COLUMNS, error_row
+from sumo_apf.batch.executors import EXECUTOR_KINDS, Executor, ExecutorSpec, open_executor
+from sumo_apf.analysis.metrics import METRIC_NAMES, METRICS_COLUMNS, error_row
 from sumo_apf.sim.episode import run_episode
-from sumo_apf.sim.scenario import MAX_SEED, is_valid_key, load_scenario
+from sumo_apf.io.scenario import MAX_SEED, is_valid_key, load_scenario
 
 SWEEP_KEYS: tuple[str, ...] = ("name", "scenario", "seeds", "axes", "executor")
 EXECUTOR_KEYS: tuple[str, ...] = ("kind", "workers", "address")

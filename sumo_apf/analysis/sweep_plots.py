@@ -5,7 +5,7 @@ flow ``traffic.flow_vph_per_lane``; else the first numeric axis with more than o
 first axis with more than one value, as categories (interval bars). One line per combination of
 the other varied axes (typically ``planner.kind``), points sorted by x, with its 95 % band
 (Wilson for the collision rate, mean +/- t half-width for the others; see
-:mod:`sumo_apf.summary`). A sweep that varies nothing draws nothing. Matplotlib (Agg backend)
+:mod:`sumo_apf.analysis.summary`). A sweep that varies nothing draws nothing. Matplotlib (Agg backend)
 is imported only when drawing.
 """
 from __future__ import annotations
@@ -73,7 +73,7 @@ def plot_sweep(summary_rows: Sequence[Mapping[str, Any]],
     x_key, use_density = x_axis(axes)
     if x_key is None or not summary_rows:
         return []
-    from sumo_apf.plots import new_figure, save_figure
+    from sumo_apf.analysis.plots import new_figure, save_figure
 
     categories = list(dict.fromkeys(str(r[x_key]) for r in summary_rows))
     numeric_x = use_density or all(_is_number(v) for k, vs in axes if k == x_key for v in vs)

@@ -21,7 +21,7 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
-from sumo_apf.footprint import half_extents
+from sumo_apf.analysis.footprint import half_extents
 
 #: metrics.csv / episodes.csv: the episode measures, in CONTRACT order (keys of episode_metrics)
 EPISODE_METRICS: tuple[str, ...] = (

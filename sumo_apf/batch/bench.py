@@ -22,11 +22,11 @@ from pathlib import Path
 
 import numpy as np
 
-from sumo_apf import report
+from sumo_apf.io import report
 from sumo_apf.control.fuzzy_pid import compare_surrogate
 from sumo_apf.sim.episode import simulate
 from sumo_apf.sim.network import ROOT
-from sumo_apf.sim.scenario import Scenario, load_scenario, with_planner
+from sumo_apf.io.scenario import Scenario, load_scenario, with_planner
 
 BENCH_SCENARIO = ROOT / "experiments" / "scenarios" / "random_overtake.toml"
 BENCH_COLUMNS = ("figure", "value", "unit", "note")
@@ -107,7 +107,7 @@ def sweep_rows(size: BenchSize) -> list[tuple]:
     """Wall time of one sweep on 1 worker over the same sweep on 2 (1, 2, 2, 1: medians). Each
     sweep pays a fixed ~2-3 s (worker start-up, summary and figures) that does not parallelise, so
     only the full bench's sweep (32 episodes of 20 s) is long enough for the speed-up to show."""
-    from sumo_apf.sweep import run_sweep
+    from sumo_apf.batch.sweep import run_sweep
 
     with tempfile.TemporaryDirectory() as tmp:
         sweep_file = Path(tmp) / "bench_sweep.toml"

@@ -1,0 +1,1 @@
+"""After an episode: footprints, safety and comfort metrics, sweep summaries, figures."""

@@ -1,0 +1,1 @@
+"""Many episodes: sweeps over a grid x seeds, their executors (process pool, Dask), the bench."""
