@@ -6,6 +6,7 @@ the key and what is wrong; nothing written), 1 an internal error.
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 from pathlib import Path
 from typing import Any, Sequence
@@ -59,13 +60,38 @@ def _cmd_scenario(args: argparse.Namespace) -> int:
 
 def _cmd_gui(args: argparse.Namespace) -> int:
     from sumo_apf.sim.episode import run_episode
+    from sumo_apf.sim.gui_view import GuiView
     from sumo_apf.io.scenario import load_scenario
 
     scenario = load_scenario(args.file, _overrides(args.set))
     _check_seed(args.seed)
-    row = run_episode(scenario, args.seed, gui=True)
-    print(f"{scenario.name}: status {row['status']}")
+    view = GuiView(_gui_options(args))
+    row = run_episode(scenario, args.seed, gui=True, view=view)
+    print(f"{scenario.name}: status {row['status']}"
+          + (f", {len(view.frames)} frames -> {args.record}" if args.record else ""))
     return 0
+
+
+def _gui_options(args: argparse.Namespace):
+    """The GuiOptions of ``gui``'s command line (bad values: InputError)."""
+    from sumo_apf.sim.gui_view import GuiOptions
+
+    if not (args.speed >= 0.0 and math.isfinite(args.speed)):
+        raise InputError(f"--speed: {args.speed} is not a factor >= 0 (0: as fast as possible)")
+    if args.every < 1:
+        raise InputError(f"--every: {args.every} is not a step count >= 1")
+    if not (args.view_width > 0.0 and math.isfinite(args.view_width)):
+        raise InputError(f"--view-width: {args.view_width} is not a length > 0 (metres)")
+    width, sep, height = args.window_size.lower().partition("x")
+    if not (sep and width.isdigit() and height.isdigit() and int(width) >= 200
+            and int(height) >= 200):
+        raise InputError(f"--window-size: {args.window_size!r} is not WIDTHxHEIGHT in pixels, "
+                         "each >= 200 (e.g. 1280x480)")
+    if args.record is not None and args.record.exists() and not args.record.is_dir():
+        raise InputError(f"--record: {args.record} exists and is not a directory")
+    return GuiOptions(speed=args.speed, window_size=(int(width), int(height)),
+                      view_width_m=args.view_width, keep_open=args.keep_open,
+                      record_dir=args.record, record_every=args.every, influence=args.influence)
 
 
 def _cmd_sweep(args: argparse.Namespace) -> int:
@@ -112,6 +138,21 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("gui", help="watch the episode live in sumo-gui")
     episode_args(p)
+    p.add_argument("--speed", type=float, default=1.0, metavar="FACTOR",
+                   help="playback speed: simulated seconds per wall second (default 1: real "
+                        "time; 0: as fast as possible)")
+    p.add_argument("--window-size", default="1280x480", metavar="WxH",
+                   help="sumo-gui's window in pixels (default 1280x480)")
+    p.add_argument("--view-width", type=float, default=100.0, metavar="M",
+                   help="metres of road across the view (default 100)")
+    p.add_argument("--keep-open", action="store_true",
+                   help="leave the window open at the end (until you close it)")
+    p.add_argument("--record", type=Path, metavar="DIR",
+                   help="write sumo-gui screenshots DIR/step_K.png")
+    p.add_argument("--every", type=int, default=1, metavar="N",
+                   help="with --record: a screenshot of every N-th step (default 1)")
+    p.add_argument("--influence", action="store_true",
+                   help="draw the influence range of the vehicle the planner reacts to")
     p.set_defaults(run=_cmd_gui)
 
     p = sub.add_parser("sweep", help="run every (axis point x seed) episode of a sweep file")

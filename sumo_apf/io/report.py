@@ -31,9 +31,14 @@ TRAJECTORY_CONTRACT_COLUMNS: tuple[str, ...] = (
     "ax_mps2", "ay_mps2", "sideslip_deg", "jerk_mps3", "lane_index", "ref_x_m", "ref_y_m",
     "target_speed_mps", "mode")
 #: trajectory.csv: then our extras (solver status and time, the planner's lateral resultant force,
-#: the per-step gaps)
+#: the per-step gaps; the manoeuvre, the vehicle the planner follows or yields to, and the planned
+#: path: its points' X and Y, space-separated, to the millimetre)
 TRAJECTORY_COLUMNS: tuple[str, ...] = TRAJECTORY_CONTRACT_COLUMNS + (
-    "mpc_status", "mpc_solve_ms", "force_y_n", "min_gap_m", "leader_gap_m")
+    "mpc_status", "mpc_solve_ms", "force_y_n", "min_gap_m", "leader_gap_m",
+    "manoeuvre", "focus_id", "plan_x_m", "plan_y_m")
+#: trajectory.csv's columns of text (the others are numbers)
+TRAJECTORY_TEXT_COLUMNS: tuple[str, ...] = ("mode", "mpc_status", "manoeuvre", "focus_id",
+                                            "plan_x_m", "plan_y_m")
 #: actors.csv
 ACTORS_COLUMNS: tuple[str, ...] = (
     "time_s", "id", "x_m", "y_m", "yaw_deg", "speed_mps", "lane_index", "length_m", "width_m")

@@ -87,7 +87,8 @@ class ClassicApfPlanner:
         p, road, ego = self._p, snap.road, snap.ego
         v_d = snap.desired_speed_mps
         goal_y = road.lane_centre_m(snap.home_lane)
-        field = ClassicField(p.apf, ObstacleArrays.of(snap.obstacles), goal_y, v_d)
+        obs = ObstacleArrays.of(snap.obstacles)
+        field = ClassicField(p.apf, obs, goal_y, v_d)
         att_x, att_y = field.local_force(ego.x_m, ego.y_m, 0.0)
         rep_x, rep_y, _ = field.obstacle_force([ego.x_m], [ego.y_m], [0.0], [0.0], [0.0])
         f_x = att_x + float(rep_x[0])
@@ -98,6 +99,10 @@ class ClassicApfPlanner:
         speeds = speed_profile(ego.speed_mps, target, n, self._dt, p.vehicle.accel_max_mps2,
                                p.vehicle.brake_max_mps2)
         path = roll_out(field, ego, speeds, self._dt, drivable_band_m(road, p.vehicle.width_m), self._limits)
+        rho = np.hypot(obs.x_m - ego.x_m, obs.y_m - ego.y_m)
+        near = int(rho.argmin()) if obs.n and rho.min() <= p.apf.classic_rho0_m else None  # repels
         debug = {"F_att_x": att_x, "F_att_y": att_y, "F_rep_x": float(rep_x[0]), "F_rep_y": float(rep_y[0]),
-                 "F_x": f_x, "F_y": att_y + float(rep_y[0]), "speed_scale": scale}
+                 "F_x": f_x, "F_y": att_y + float(rep_y[0]), "speed_scale": scale,
+                 "focus": float(near) if near is not None else math.nan,
+                 "focus_r_m": p.apf.classic_rho0_m if near is not None else math.nan}
         return Plan(path.x_m, path.y_m, path.yaw_rad, target, LK, snap.home_lane, debug)

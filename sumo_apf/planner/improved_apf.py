@@ -151,6 +151,7 @@ class ImprovedApfPlanner:
         rep_x, rep_y = float(now.fx_n.sum()), float(now.fy_n.sum())
         inside = np.flatnonzero(now.in_range[0])
         threat = int(inside[np.argmin(now.d_m[0, inside])]) if inside.size else None
+        focus = leader if state.following else threat  # the vehicle followed, else the nearest threat
         nan = math.nan
         return {
             "F_road_y": road_y, "F_att_x": att_x, "F_att_y": att_y, "F_rep_x": rep_x, "F_rep_y": rep_y,
@@ -164,4 +165,6 @@ class ImprovedApfPlanner:
             "S_steer_m": spacing.s_steer_m, "S_r_m": spacing.s_r_m, "S_f_m": spacing.s_f_m,
             "lc_feasible": float(spacing.feasible), "following": float(state.following),
             "speed_cap_mps": cap_mps,
+            "focus": float(focus) if focus is not None else nan,
+            "focus_r_m": float(now.r_m[0, focus]) if focus is not None else nan,
         }

@@ -65,6 +65,7 @@ class BridgeConfig:
     route_files: tuple[Path, ...] = ()  # extra route files, loaded after routes/vtypes.rou.xml
     begin_s: float = 0.0
     edge_id: str = "road"
+    gui_args: tuple[str, ...] = ()  # sumo-gui's own options (sim/gui_view.py: window, settings)
 
     @classmethod
     def from_params(cls, params: Params, step_s: float, seed: int, **kwargs: Any) -> BridgeConfig:
@@ -117,9 +118,17 @@ def sumo_command(config: BridgeConfig) -> list[str]:
            "--device.ssm.measures", "TTC DRAC",
            "--device.ssm.range", repr(config.context_range_m),
            "--device.ssm.file", os.devnull,
+           # the device's other options given explicitly (their defaults): SUMO reports each one a
+           # vehicle does not supply, in sumo-gui's message window too
+           "--device.ssm.thresholds", "3.0 3.0", "--device.ssm.trajectories", "false",
+           "--device.ssm.extratime", "5", "--device.ssm.geo", "false",
+           "--device.ssm.write-positions", "false", "--device.ssm.write-lane-positions", "false",
+           "--device.ssm.exclude-conflict-types", "", "--device.ssm.mdrac.prt", "1",
+           # implied by the action step length; explicit, so SUMO does not announce it
+           "--step-method.ballistic", "true",
            "--no-warnings", "--no-step-log", "--duration-log.disable"]
-    if config.gui:  # play at about real time
-        cmd += ["--start", "--quit-on-end", "--delay", repr(1000.0 * config.step_s)]
+    if config.gui:
+        cmd += ["--start", *config.gui_args]
     return cmd
 
 
@@ -264,8 +273,6 @@ class SumoBridge:
                 api.vehicle.setLaneChangeMode(veh_id, 0)
             api.vehicle.subscribeContext(veh_id, tc.CMD_GET_VEHICLE_VARIABLE, cfg.context_range_m,
                                          _CONTEXT_VARS)
-            if cfg.gui:
-                api.gui.trackVehicle("View #0", veh_id)
         except _SUMO_ERRORS as e:
             raise SumoError(f"ego {veh_id!r} rejected: {_one_line(e)}") from e
         self._ego_id = veh_id
@@ -535,6 +542,20 @@ class SumoBridge:
         except (ValueError, *_SUMO_ERRORS):
             return None
         return value if math.isfinite(value) and value >= 0.0 else None
+
+    def ego_leader(self) -> str | None:
+        """The vehicle SUMO's car-following model of the ego responds to now (``getLeader``
+        within the ego's brake gap), or None."""
+        try:
+            found = self._require().vehicle.getLeader(self._ego_id, 0.0)
+        except _SUMO_ERRORS:
+            return None
+        return found[0] if found and found[0] else None
+
+    @property
+    def connection(self) -> Any:
+        """The running simulation's TraCI connection (libsumo or sumo-gui), for the gui view."""
+        return self._require()
 
     def actor_present(self, veh_id: str) -> bool:
         """True while ``veh_id`` is in the network."""

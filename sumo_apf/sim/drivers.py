@@ -6,6 +6,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import numpy as np
+
 from sumo_apf.control.fuzzy_pid import FuzzyPid
 from sumo_apf.control.lateral_mpc import LateralMpc
 from sumo_apf.params import Params
@@ -20,6 +22,9 @@ from sumo_apf.vehicle.state import EgoState
 
 #: A SUMO-driven ego further than this from its lane's centre is recorded as changing lane.
 _LC_OFFSET_M = 0.25
+
+#: The manoeuvres of the trajectory record's ``manoeuvre`` column (and the gui's ego colours).
+LANE_KEEPING, LANE_CHANGE, FOLLOWING, EMERGENCY = "lane_keeping", "lane_change", "following", "emergency"
 
 
 @dataclass(frozen=True)
@@ -36,6 +41,21 @@ class Decision:
     mpc_status: str = ""
     mpc_solve_ms: float = math.nan
     force_y_n: float = math.nan
+    path_x_m: np.ndarray | None = None   # the plan's reference path (None: SUMO drives)
+    path_y_m: np.ndarray | None = None
+    focus_id: str = ""                   # the vehicle followed or yielded to ("": none)
+    focus_range_m: float = math.nan      # its influence range (nan: none)
+    following: bool = False              # slowed below the desired speed for the focus vehicle
+    emergency: bool = False              # braking at the ego's limit (vehicle.brake_max_mps2)
+
+    @property
+    def manoeuvre(self) -> str:
+        """emergency, lane_change, following or lane_keeping (the first that applies)."""
+        if self.emergency:
+            return EMERGENCY
+        if self.mode == LC:
+            return LANE_CHANGE
+        return FOLLOWING if self.following else LANE_KEEPING
 
 
 class StackDriver:
@@ -47,6 +67,7 @@ class StackDriver:
         self.mpc = LateralMpc(params, dt_s)
         self.pid = FuzzyPid(params, dt_s)
         self.model = BicycleModel(params.vehicle)
+        self.brake_max_mps2 = params.vehicle.brake_max_mps2
         self.dt_s = dt_s
         self._watch = watch
 
@@ -59,11 +80,18 @@ class StackDriver:
         accel, _ = self.pid.update(snap.ego.vx_mps, plan.target_speed_mps)
         self._watch.lap("fuzzy_pid")
         ax, ay = self.model.accelerations(snap.ego, steer)
+        focus = plan.debug.get("focus", math.nan)
+        focus_id = snap.obstacles[int(focus)].id if math.isfinite(focus) else ""
         return Decision(steer_rad=steer, ax_mps2=ax, ay_mps2=ay, ref_x_m=float(plan.x_m[1]),
                         ref_y_m=float(plan.y_m[1]), target_speed_mps=plan.target_speed_mps,
                         mode=plan.mode, accel_demand_mps2=accel, mpc_status=mpc_debug.status,
                         mpc_solve_ms=mpc_debug.solve_ms,
-                        force_y_n=float(plan.debug.get("F_y", math.nan)))
+                        force_y_n=float(plan.debug.get("F_y", math.nan)),
+                        path_x_m=plan.x_m, path_y_m=plan.y_m, focus_id=focus_id,
+                        focus_range_m=float(plan.debug.get("focus_r_m", math.nan)),
+                        following=bool(focus_id) and plan.mode == LK
+                        and plan.target_speed_mps < snap.desired_speed_mps,
+                        emergency=accel <= -self.brake_max_mps2)
 
     def advance(self, ego: EgoState, decision: Decision, bridge: SumoBridge) -> EgoState:
         """Our dynamics move the ego; its pose goes to SUMO; SUMO steps."""
@@ -81,23 +109,30 @@ class SumoDriver:
     def __init__(self, params: Params, road: Road, watch: Stopwatch) -> None:
         self.road = road
         self.wheelbase_m = params.vehicle.wheelbase_m
+        self.brake_max_mps2 = params.vehicle.brake_max_mps2
         self._watch = watch
+        self._leader = ""  # SUMO's leader of the ego after the last step
 
     def decide(self, snap: Snapshot) -> Decision:
         """Estimates from SUMO's motion (the bridge's finite differences): kinematic steering from
-        the yaw rate, a_y = v r."""
+        the yaw rate, a_y = v r; the focus vehicle is SUMO's leader of the ego (following while in
+        lane keeping and below the desired speed)."""
         ego = snap.ego
         ay = ego.vx_mps * ego.yaw_rate_rps
         steer = math.atan(self.wheelbase_m * ego.yaw_rate_rps / max(ego.vx_mps, 1.0))
         lane = self.road.lane_of(ego.y_m)
         mode = LC if abs(ego.y_m - self.road.lane_centre_m(lane)) > _LC_OFFSET_M else LK
+        following = bool(self._leader) and mode == LK and ego.vx_mps < snap.desired_speed_mps
         return Decision(steer_rad=steer, ax_mps2=ego.ax_mps2, ay_mps2=ay, ref_x_m=math.nan,
-                        ref_y_m=math.nan, target_speed_mps=snap.desired_speed_mps, mode=mode)
+                        ref_y_m=math.nan, target_speed_mps=snap.desired_speed_mps, mode=mode,
+                        focus_id=self._leader, following=following,
+                        emergency=ego.ax_mps2 <= -self.brake_max_mps2)
 
     def advance(self, ego: EgoState, decision: Decision, bridge: SumoBridge) -> EgoState:
         """SUMO steps and moves the ego itself."""
         bridge.step()
         self._watch.lap("sumo_step")
+        self._leader = bridge.ego_leader() or ""
         return bridge.ego_state_from_sumo()
 
 

@@ -21,6 +21,7 @@ from sumo_apf.io import report
 from sumo_apf.planner.obstacles import ObstacleArrays
 from sumo_apf.sim.bridge import BridgeConfig, SumoBridge, SumoError
 from sumo_apf.sim.drivers import Decision, make_driver
+from sumo_apf.sim.gui_view import GuiView
 from sumo_apf.sim.network import load_network
 from sumo_apf.sim.perception import Perception
 from sumo_apf.io.scenario import Scenario, resolve_actors
@@ -43,15 +44,19 @@ class EpisodeResult:
     actors: dict[str, Any] | None = None
 
 
+def _points(values: np.ndarray | None) -> str:
+    """A path's coordinates as one cell: space-separated, to the millimetre ("" without a path)."""
+    return "" if values is None else " ".join(f"{v:.3f}" for v in values.tolist())
+
+
 class _Recorder:
     """Preallocated per-step arrays of the trajectory and the safety inputs of the metrics."""
 
     def __init__(self, n_steps: int, keep_actors: bool, actors_radius_m: float) -> None:
         self.n = 0
         self.cols = {c: np.full(n_steps, np.nan) for c in report.TRAJECTORY_COLUMNS
-                     if c not in ("mode", "mpc_status")}
-        self.mode: list[str] = []
-        self.mpc_status: list[str] = []
+                     if c not in report.TRAJECTORY_TEXT_COLUMNS}
+        self.text: dict[str, list[str]] = {c: [] for c in report.TRAJECTORY_TEXT_COLUMNS}
         self.safety = {"leader_speed_mps": np.full(n_steps, np.nan),
                        "n_vehicles": np.full(n_steps, np.nan)}
         self.collided = np.zeros(n_steps, dtype=bool)
@@ -77,8 +82,13 @@ class _Recorder:
         c["target_speed_mps"][k] = d.target_speed_mps
         c["mpc_solve_ms"][k] = d.mpc_solve_ms
         c["force_y_n"][k] = d.force_y_n
-        self.mode.append(d.mode)
-        self.mpc_status.append(d.mpc_status)
+        text = self.text
+        text["mode"].append(d.mode)
+        text["mpc_status"].append(d.mpc_status)
+        text["manoeuvre"].append(d.manoeuvre)
+        text["focus_id"].append(d.focus_id)
+        text["plan_x_m"].append(_points(d.path_x_m))
+        text["plan_y_m"].append(_points(d.path_y_m))
         self.n += 1
 
     def add_actors(self, t: float, ego: EgoState, vehicles: list[tuple]) -> None:
@@ -99,8 +109,7 @@ class _Recorder:
             jerk[1:] = np.diff(table["ax_mps2"]) / dt
         table["jerk_mps3"] = jerk
         table["lane_index"] = table["lane_index"].astype(int)
-        table["mode"] = self.mode[:n]
-        table["mpc_status"] = self.mpc_status[:n]
+        table.update({c: v[:n] for c, v in self.text.items()})
         return table
 
     def actors(self) -> dict[str, Any]:
@@ -110,19 +119,23 @@ class _Recorder:
 
 
 def run_episode(scenario: Scenario, seed: int, out_dir: Path | None = None, plots: bool = False,
-                profile_s: dict[str, float] | None = None, gui: bool = False) -> dict[str, Any]:
+                profile_s: dict[str, float] | None = None, gui: bool = False,
+                view: GuiView | None = None) -> dict[str, Any]:
     """Runs one episode; returns its metrics row (METRICS_COLUMNS). With ``out_dir`` the
     trajectory, actors and metrics CSVs (and with ``plots`` the figures) are written there.
-    Failures inside the loop (SUMO errors, the ego leaving the road) give status ``error``."""
-    result = simulate(scenario, seed, keep_tables=out_dir is not None, profile_s=profile_s, gui=gui)
+    Failures inside the loop (SUMO errors, the ego leaving the road) give status ``error``.
+    ``view`` (with ``gui``): what sumo-gui shows, updated every step."""
+    result = simulate(scenario, seed, keep_tables=out_dir is not None, profile_s=profile_s, gui=gui,
+                      view=view)
     if out_dir is not None:
         write_outputs(out_dir, result, plots, scenario)
     return result.row
 
 
 def simulate(scenario: Scenario, seed: int, keep_tables: bool = True,
-             profile_s: dict[str, float] | None = None, gui: bool = False) -> EpisodeResult:
-    """The closed loop; see the module docstring."""
+             profile_s: dict[str, float] | None = None, gui: bool = False,
+             view: GuiView | None = None) -> EpisodeResult:
+    """The closed loop; see the module docstring. ``view``: sumo-gui's view (``gui`` only)."""
     wall0 = time.perf_counter()
     params, dt = scenario.params, scenario.step_s
     rng = np.random.default_rng(seed)
@@ -133,13 +146,17 @@ def simulate(scenario: Scenario, seed: int, keep_tables: bool = True,
     watch = Stopwatch(profile_s)
     rec = _Recorder(scenario.n_steps, keep_tables, params.metrics.actors_radius_m)
     error, ssm_ttc = None, None
-    config = BridgeConfig.from_params(params, dt, seed, gui=gui)
+    view = view if gui else None
+    config = BridgeConfig.from_params(params, dt, seed, gui=gui,
+                                      gui_args=view.sumo_gui_args() if view else ())
     try:
         with SumoBridge(config) as bridge:
             ego = _setup(bridge, scenario, rng, road)
             driver = make_driver(params, scenario.planner_kind, road, dt, watch)
             perception = Perception(params.perception, dt, rng)
             desired = scenario.ego.speed_mps
+            if view:
+                view.attach(bridge, EGO_ID, road, dt)
             for k in range(scenario.n_steps):
                 t = k * dt
                 watch.start()
@@ -168,12 +185,16 @@ def simulate(scenario: Scenario, seed: int, keep_tables: bool = True,
                 rec.add(t, ego, decision, road.lane_of(ego.y_m))
                 rec.add_actors(t, ego, bridge.vehicles() if keep_tables else [])
                 watch.lap("record")
+                if view:
+                    view.update(k, ego, decision)
                 if hit:  # the episode ends; episode_row reports status "collision"
                     break
                 if not road.y_right_m <= ego.y_m <= road.y_left_m:
                     raise EgoLeftRoad(f"ego left the road at t = {t:.2f} s (y = {ego.y_m:.2f} m)")
                 ego = driver.advance(ego, decision, bridge)
             ssm_ttc = bridge.ssm_min_ttc_s()
+            if view:
+                view.finish()
     except (SumoError, EgoLeftRoad) as err:
         error = str(err)
     return _result(scenario, seed, rec, error, ssm_ttc, dt, net.length_m, road.n_lanes,
