@@ -50,11 +50,23 @@ def _cmd_scenario(args: argparse.Namespace) -> int:
 
     scenario = load_scenario(args.file, _overrides(args.set))
     _check_seed(args.seed)
+    if args.animate is not None:
+        from sumo_apf.analysis.animation import check_target
+        check_target(args.animate)
+        if not (args.animate_fps > 0.0 and math.isfinite(args.animate_fps)):
+            raise InputError(f"--animate-fps: {args.animate_fps} is not a rate > 0 (frames/s)")
     out = args.out or _default_out(args.file)
     row = run_episode(scenario, args.seed, out_dir=out, plots=not args.no_plots)
     print(f"{scenario.name}: status {row['status']}"
           + (f" ({row['error']})" if row["error"] else "")
           + f", collision {row['collision']}, min TTC {row['min_ttc_s']} s -> {out}")
+    if args.animate is not None:
+        from sumo_apf.analysis.animation import animate_run
+        from sumo_apf.sim.network import load_network
+
+        frames = animate_run(args.animate, out, load_network().road, scenario.params.vehicle,
+                             scenario.step_s, args.animate_fps)
+        print(f"{scenario.name}: animation of {frames} frames -> {args.animate}")
     return 0
 
 
@@ -134,6 +146,10 @@ def build_parser() -> argparse.ArgumentParser:
     episode_args(p)
     p.add_argument("--out", type=Path, help="output directory (default results/<file stem>/)")
     p.add_argument("--no-plots", action="store_true", help="skip the figures")
+    p.add_argument("--animate", type=Path, metavar="FILE.gif|FILE.mp4",
+                   help="also write an animation of the episode (MP4 needs ffmpeg)")
+    p.add_argument("--animate-fps", type=float, default=10.0, metavar="FPS",
+                   help="frames per second of simulated time (default 10; played at real time)")
     p.set_defaults(run=_cmd_scenario)
 
     p = sub.add_parser("gui", help="watch the episode live in sumo-gui")

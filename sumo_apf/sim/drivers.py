@@ -10,6 +10,7 @@ import numpy as np
 
 from sumo_apf.control.fuzzy_pid import FuzzyPid
 from sumo_apf.control.lateral_mpc import LateralMpc
+from sumo_apf.manoeuvre import EMERGENCY, FOLLOWING, LANE_CHANGE, LANE_KEEPING
 from sumo_apf.params import Params
 from sumo_apf.planner.classic_apf import ClassicApfPlanner
 from sumo_apf.planner.improved_apf import ImprovedApfPlanner
@@ -22,9 +23,6 @@ from sumo_apf.vehicle.state import EgoState
 
 #: A SUMO-driven ego further than this from its lane's centre is recorded as changing lane.
 _LC_OFFSET_M = 0.25
-
-#: The manoeuvres of the trajectory record's ``manoeuvre`` column (and the gui's ego colours).
-LANE_KEEPING, LANE_CHANGE, FOLLOWING, EMERGENCY = "lane_keeping", "lane_change", "following", "emergency"
 
 
 @dataclass(frozen=True)

@@ -16,7 +16,7 @@
   a screenshot (and redraws) when SUMO next steps: ``step_K.png`` shows the plan made at step K and
   SUMO's vehicles one step later, as the live view does.
 
-Colours are the Okabe-Ito palette (distinguishable with the common colour-vision deficiencies).
+Colours: :mod:`sumo_apf.manoeuvre`.
 Reference: https://sumo.dlr.de/docs/TraCI/Change_GUI_State.html,
 https://sumo.dlr.de/docs/sumo-gui.html#configuration_files
 """
@@ -32,21 +32,12 @@ from typing import Any
 
 import traci
 
-from sumo_apf.sim.drivers import EMERGENCY, FOLLOWING, LANE_CHANGE, LANE_KEEPING, Decision
+from sumo_apf.manoeuvre import COLOURS, FOCUS_COLOUR, PATH_COLOUR
+from sumo_apf.sim.drivers import Decision
 from sumo_apf.snapshot import Road
 from sumo_apf.vehicle.state import EgoState
 
 VIEW_ID = "View #0"
-#: the ego's colour per manoeuvre (RGBA)
-MANOEUVRE_COLOURS: dict[str, tuple[int, int, int, int]] = {
-    LANE_KEEPING: (0, 158, 115, 255),   # bluish green
-    LANE_CHANGE: (0, 114, 178, 255),    # blue
-    FOLLOWING: (230, 159, 0, 255),      # orange
-    EMERGENCY: (213, 94, 0, 255),       # vermillion
-}
-FOCUS_COLOUR = (204, 121, 167, 255)     # reddish purple
-PATH_COLOUR = (86, 180, 233, 255)       # sky blue
-INFLUENCE_WIDTH_M = 0.2
 PATH_WIDTH_M = 0.4
 _PATH_ID, _INFLUENCE_ID = "sumo_apf.plan", "sumo_apf.influence"
 _CIRCLE_POINTS = 48
@@ -129,7 +120,7 @@ class GuiView:
         api.gui.setOffset(VIEW_ID, x_next + (0.5 - opts.ego_at) * opts.view_width_m,
                           0.5 * (self._road.y_right_m + self._road.y_left_m))
         self._draw_path(decision)
-        colour = MANOEUVRE_COLOURS[decision.manoeuvre]
+        colour = (*COLOURS[decision.manoeuvre], 255)
         if colour != self._ego_colour:
             api.vehicle.setColor(self._ego_id, colour)
             self._ego_colour = colour
@@ -162,7 +153,7 @@ class GuiView:
         shape = list(zip(decision.path_x_m.tolist(), decision.path_y_m.tolist()))
         polygon = self._api.polygon
         if not self._has_path:
-            polygon.add(_PATH_ID, shape, PATH_COLOUR, fill=False, polygonType="plan", layer=20,
+            polygon.add(_PATH_ID, shape, (*PATH_COLOUR, 255), fill=False, polygonType="plan", layer=20,
                         lineWidth=PATH_WIDTH_M)
             self._has_path = True
         else:
@@ -182,7 +173,7 @@ class GuiView:
         if focus:
             try:
                 self._focus_colour = vehicle.getColor(focus)
-                vehicle.setColor(focus, FOCUS_COLOUR)
+                vehicle.setColor(focus, (*FOCUS_COLOUR, 255))
             except _TRACI_ERRORS:
                 self._focus = ""
 
@@ -200,7 +191,7 @@ class GuiView:
                                    for i in range(_CIRCLE_POINTS + 1))]
         polygon = self._api.polygon
         if not self._has_influence:
-            polygon.add(_INFLUENCE_ID, shape, FOCUS_COLOUR, fill=False, polygonType="influence",
+            polygon.add(_INFLUENCE_ID, shape, (*FOCUS_COLOUR, 255), fill=False, polygonType="influence",
                         layer=15, lineWidth=INFLUENCE_WIDTH_M)
             self._has_influence = True
         else:
