@@ -43,13 +43,6 @@ def frame_times_s(frames: list[Path]) -> np.ndarray:
 
 
 @needs_xvfb
-def test_gui_runs_the_episode_and_writes_nothing_unasked(tmp_path):
-    proc = gui(tmp_path, "--set", "duration_s=1", "--speed", "0")
-    assert "scenario1: status ok" in proc.stdout
-    assert not any(tmp_path.iterdir())
-
-
-@needs_xvfb
 def test_real_time_frames_show_the_ego_by_manoeuvre_and_its_path(tmp_path):
     """3 s at --speed 1, a screenshot every 10 steps: steps 0..50 are 2.5 s of simulated time
     apart, so their files 2.5 s of wall time (within 30 %)."""
@@ -57,7 +50,8 @@ def test_real_time_frames_show_the_ego_by_manoeuvre_and_its_path(tmp_path):
     proc = gui(tmp_path, "--set", "duration_s=3", "--record", str(rec), "--every", "10")
     frames = sorted(rec.glob("step_*.png"))
     assert [f.name for f in frames] == [f"step_{k:05d}.png" for k in range(0, 60, 10)]
-    assert "6 frames" in proc.stdout
+    assert "scenario1: status ok, 6 frames" in proc.stdout
+    assert [p.name for p in tmp_path.iterdir()] == ["frames"]  # gui writes nothing else
     played_s = np.ptp(frame_times_s(frames))
     assert abs(played_s - 2.5) <= 0.3 * 2.5, played_s
 

@@ -1,0 +1,82 @@
+"""`sumo-apf scenario --animate` on a short headless episode of scenario 1 (libsumo): the planned
+path and the manoeuvre in trajectory.csv, the GIF's and the MP4's frame counts and frame times,
+the ego and its path in a frame, and bad --animate values."""
+import math
+from pathlib import Path
+
+import imageio_ffmpeg
+import numpy as np
+import pandas as pd
+import pytest
+from PIL import Image
+
+from sumo_apf.analysis.animation import animate_run
+from sumo_apf.cli import main
+from sumo_apf.io.scenario import load_scenario
+from sumo_apf.manoeuvre import COLOURS, LANE_CHANGE, LANE_KEEPING, PATH_COLOUR
+from sumo_apf.params import build_params
+from sumo_apf.sim.network import load_network
+
+SCENARIO1 = Path(__file__).resolve().parents[2] / "experiments" / "scenarios" / "scenario1.toml"
+DURATION_S, STEP_S = 4.0, 0.05
+N_STEPS = round(DURATION_S / STEP_S)
+
+
+@pytest.fixture(scope="module")
+def run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("s1")
+    gif = out / "s1.gif"
+    assert main(["scenario", str(SCENARIO1), "--set", f"duration_s={DURATION_S}", "--no-plots",
+                 "--out", str(out), "--animate", str(gif)]) == 0
+    return out, gif
+
+
+def test_trajectory_records_the_plan_and_the_manoeuvre(run):
+    traj = pd.read_csv(run[0] / "trajectory.csv", keep_default_na=False)
+    assert len(traj) == N_STEPS
+    n_p = build_params().mpc.n_p
+    for _, r in traj.iterrows():
+        xs, ys = np.array(r.plan_x_m.split(), float), np.array(r.plan_y_m.split(), float)
+        assert len(xs) == len(ys) == n_p + 1
+        # the path starts at the ego's CG, its point 1 is the reference the MPC tracks
+        assert abs(xs[0] - r.x_m) <= 5e-4 and abs(ys[0] - r.y_m) <= 5e-4
+        assert abs(xs[1] - r.ref_x_m) <= 5e-4 and abs(ys[1] - r.ref_y_m) <= 5e-4
+    lc = traj["mode"] == "LC"
+    assert lc.any() and (traj.manoeuvre[lc] == LANE_CHANGE).all()
+    assert (traj.manoeuvre[~lc] == LANE_KEEPING).all()  # a free lane change: no following
+    # the planner reacts to OB from the lane change on (OB's range holds the ego)
+    assert (traj.focus_id[lc] == "OB").all() and (traj.focus_id[: int(np.argmax(lc))] == "").any()
+
+
+def test_gif_has_a_frame_per_tenth_of_a_second_at_real_time(run):
+    with Image.open(run[1]) as im:
+        assert im.n_frames == math.ceil(N_STEPS / 2)  # 10 frames/s of 0.05 s steps: every 2nd
+        assert im.info["duration"] == 100
+        im.seek(0)
+        first = np.asarray(im.convert("RGB")).astype(int)
+
+    def share(colour):
+        return (np.abs(first - np.array(colour)).max(axis=2) <= 12).mean()
+
+    assert share(COLOURS[LANE_KEEPING]) > 1e-4  # the ego (about 0.1 % of the frame)
+    assert share(PATH_COLOUR) > 1e-4            # its planned path
+    assert not list(run[0].glob(".*partial*"))  # written through a partial file, renamed
+
+
+def test_mp4_has_the_same_frames(run, tmp_path):
+    road, vehicle = load_network().road, load_scenario(SCENARIO1).params.vehicle
+    mp4 = tmp_path / "s1.mp4"
+    assert animate_run(mp4, run[0], road, vehicle, STEP_S, fps=5.0) == N_STEPS // 4
+    frames, secs = imageio_ffmpeg.count_frames_and_secs(str(mp4))
+    assert frames == N_STEPS // 4 and abs(secs - DURATION_S) < 0.25
+
+
+@pytest.mark.parametrize("target, says", [("movie.avi", ".gif or .mp4"),
+                                          ("missing/movie.gif", "does not exist")])
+def test_bad_animate_target_is_bad_input_before_the_episode(tmp_path, capsys, target, says):
+    out = tmp_path / "out"
+    assert main(["scenario", str(SCENARIO1), "--out", str(out),
+                 "--animate", str(tmp_path / target)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and says in err
+    assert not out.exists()
