@@ -1,8 +1,8 @@
-"""Builds two_lane.net.xml from two_lane.nod.xml + two_lane.edg.xml with the eclipse-sumo wheel's
-netconvert: a straight 3000 m road along +X, two 3.75 m lanes centred on y = 0 (spreadType="center":
+"""Builds the packaged road, sumo_apf/data/two_lane.net.xml, from this folder's two_lane.nod.xml +
+two_lane.edg.xml with SUMO's netconvert: a straight 3000 m road along +X, two 3.75 m lanes centred on y = 0 (spreadType="center":
 lane 0 at y = -1.875, lane 1 at y = +1.875), 120 km/h.
 
-    /work/venv/bin/python networks/build.py [--out PATH]
+    python networks/build.py [--out PATH]
 
 Coordinates are kept as given (no normalisation) and written with 3 decimals (-1.875, not -1.88).
 Reference: https://sumo.dlr.de/docs/netconvert.html
@@ -17,7 +17,7 @@ from pathlib import Path
 from sumo_apf.sim.network import NET_FILE
 from sumo_apf.sim.sumo_paths import binary
 
-NETWORK_DIR = NET_FILE.parent
+NETWORK_DIR = Path(__file__).resolve().parent  # the node and edge sources
 
 
 def build(out: Path = NET_FILE) -> Path:

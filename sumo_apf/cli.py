@@ -21,6 +21,21 @@ class _Parser(argparse.ArgumentParser):
         raise InputError(message)
 
 
+class _VersionAction(argparse.Action):
+    """``--version``: ours and SUMO's (asked from libsumo only when requested)."""
+
+    def __init__(self, option_strings: Sequence[str], dest: str, **kwargs: Any) -> None:
+        super().__init__(option_strings, dest, nargs=0, default=argparse.SUPPRESS, **kwargs)
+
+    def __call__(self, parser: argparse.ArgumentParser, *args: Any) -> None:
+        from importlib.metadata import version
+
+        from sumo_apf.sim.sumo_paths import sumo_version
+
+        print(f"sumo-apf {version('sumo-apf')}, SUMO {sumo_version()}")
+        parser.exit()
+
+
 def _overrides(pairs: Sequence[str]) -> dict[str, Any]:
     """``--set KEY=VALUE`` pairs as a dict (values read as TOML: 12, 0.5, true, improved_apf)."""
     out: dict[str, Any] = {}
@@ -96,6 +111,8 @@ def _cmd_params(args: argparse.Namespace) -> int:
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of every command."""
     parser = _Parser(prog="sumo-apf", description=__doc__.splitlines()[0])
+    parser.add_argument("--version", action=_VersionAction,
+                        help="print the package's and SUMO's versions and exit")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
     def episode_args(p: argparse.ArgumentParser) -> None:

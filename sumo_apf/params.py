@@ -226,7 +226,7 @@ def _coerce(key: str, f: dataclasses.Field, value: Any) -> Any:
 
 def parse_value(text: str) -> Any:
     """A ``--set`` value as TOML would read it: number, boolean or (unquoted) string."""
-    import tomllib
+    from sumo_apf.io.toml_compat import tomllib
     try:
         return tomllib.loads(f"v = {text}")["v"]
     except tomllib.TOMLDecodeError:

@@ -24,3 +24,19 @@ def test_quick_bench_writes_every_figure(tmp_path, capsys):
     assert any(k.startswith("profile_") for k in values)  # the per-component profile
     printed = capsys.readouterr().out
     assert all(name in printed for name in CONTRACT_FIGURES)
+
+
+def test_packaged_bench_scenario_is_random_overtake_at_1200_vph():
+    """The bench's packaged scenario is the experiments' random_overtake at 1200 veh/h/lane."""
+    from dataclasses import replace
+    from pathlib import Path
+
+    from sumo_apf.batch.bench import BENCH_SCENARIO
+    from sumo_apf.io.scenario import load_scenario
+
+    repo = Path(__file__).resolve().parents[1]
+    experiment = load_scenario(repo / "experiments" / "scenarios" / "random_overtake.toml",
+                               {"traffic.flow_vph_per_lane": 1200.0})
+    packaged = load_scenario(BENCH_SCENARIO)
+    assert packaged.traffic.flow_vph_per_lane == 1200.0
+    assert replace(packaged, name=experiment.name, path=experiment.path) == experiment

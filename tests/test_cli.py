@@ -43,3 +43,13 @@ def test_params_lists_every_key(capsys):
     assert main(["params"]) == 0
     out = capsys.readouterr().out
     assert all(f"`{key}`" in out for key in known_keys())
+
+
+def test_version_names_ours_and_sumos(capsys):
+    from importlib.metadata import version
+
+    with pytest.raises(SystemExit) as done:
+        main(["--version"])
+    assert done.value.code == 0
+    out = capsys.readouterr().out
+    assert f"sumo-apf {version('sumo-apf')}" in out and f"SUMO {version('libsumo')}" in out

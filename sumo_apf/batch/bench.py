@@ -25,10 +25,10 @@ import numpy as np
 from sumo_apf.io import report
 from sumo_apf.control.fuzzy_pid import compare_surrogate
 from sumo_apf.sim.episode import simulate
-from sumo_apf.sim.network import ROOT
+from sumo_apf.data import data_file
 from sumo_apf.io.scenario import Scenario, load_scenario, with_planner
 
-BENCH_SCENARIO = ROOT / "experiments" / "scenarios" / "random_overtake.toml"
+BENCH_SCENARIO = data_file("bench_overtake.toml")
 BENCH_COLUMNS = ("figure", "value", "unit", "note")
 COMPONENTS = ("sense", "safety", "planner", "mpc", "fuzzy_pid", "record", "dynamics", "sumo_step")
 
@@ -51,9 +51,8 @@ QUICK = BenchSize(repeats=2, duration_s=10.0, fuzzy_points=1000, sweep_seeds=4,
 
 
 def bench_scenario(duration_s: float) -> Scenario:
-    """The bench's load: the randomized overtake at 1200 veh/h/lane."""
-    return load_scenario(BENCH_SCENARIO, {"traffic.flow_vph_per_lane": 1200.0,
-                                          "duration_s": duration_s})
+    """The bench's load: the randomized overtake at 1200 veh/h/lane (the packaged copy)."""
+    return load_scenario(BENCH_SCENARIO, {"duration_s": duration_s})
 
 
 def closed_loop_rows(size: BenchSize, seed: int = 0) -> tuple[list[tuple], dict[str, float]]:

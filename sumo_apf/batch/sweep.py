@@ -27,7 +27,7 @@ from __future__ import annotations
 import itertools
 import sys
 import threading
-import tomllib
+from sumo_apf.io.toml_compat import tomllib
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path

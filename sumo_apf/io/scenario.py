@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import copy
 import math
-import tomllib
+from sumo_apf.io.toml_compat import tomllib
 from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any, Mapping

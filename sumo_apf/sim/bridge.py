@@ -62,7 +62,7 @@ class BridgeConfig:
     ego_cg_to_front_m: float
     gui: bool = False
     net_file: Path = NET_FILE
-    route_files: tuple[Path, ...] = ()  # extra route files, loaded after routes/vtypes.rou.xml
+    route_files: tuple[Path, ...] = ()  # extra route files, loaded after the packaged vtypes
     begin_s: float = 0.0
     edge_id: str = "road"
 

@@ -8,9 +8,10 @@ from pathlib import Path
 
 from sumo_apf.snapshot import Road
 
-ROOT = Path(__file__).resolve().parents[2]
-NET_FILE = ROOT / "networks" / "two_lane.net.xml"
-VTYPES_FILE = ROOT / "routes" / "vtypes.rou.xml"
+from sumo_apf.data import data_file
+
+NET_FILE = data_file("two_lane.net.xml")
+VTYPES_FILE = data_file("vtypes.rou.xml")
 
 
 @dataclass(frozen=True)
@@ -44,7 +45,7 @@ ACTOR_VTYPES = ("car", "truck")
 
 @functools.lru_cache(maxsize=4)
 def vtype_defaults(vtypes_file: Path = VTYPES_FILE) -> dict[str, dict[str, float]]:
-    """Length, width, mass and deceleration of the actor vTypes, from routes/vtypes.rou.xml."""
+    """Length, width, mass and deceleration of the actor vTypes, from the packaged vtypes.rou.xml."""
     root = ET.parse(vtypes_file).getroot()
     return {v.get("id"): {"length_m": float(v.get("length")), "width_m": float(v.get("width")),
                           "mass_kg": float(v.get("mass")), "decel_mps2": float(v.get("decel"))}

@@ -1,22 +1,26 @@
-"""Where SUMO is: the binaries of the eclipse-sumo wheel (``sumo.SUMO_HOME``), never a system SUMO
-or the SUMO_HOME variable. Reference:
+"""Where SUMO is and which version runs: the binaries through ``sumolib.checkBinary`` (``SUMO_HOME``
+when set, else the eclipse-sumo wheel), the version from libsumo (headless runs use libsumo, the
+wheel's SUMO in this process). Reference:
 https://sumo.dlr.de/docs/Downloads.php#python_packages_virtual_environments
 """
 from __future__ import annotations
 
 from pathlib import Path
 
-
-def sumo_home() -> Path:
-    """The eclipse-sumo wheel's installation directory."""
-    import sumo  # the wheel's package, not libsumo/traci
-
-    return Path(sumo.SUMO_HOME)
+import sumolib
 
 
 def binary(name: str) -> Path:
-    """The wheel's executable ``name`` (``sumo``, ``sumo-gui``, ``netconvert``, ...)."""
-    path = sumo_home() / "bin" / name
-    if not path.is_file():
-        raise FileNotFoundError(f"SUMO binary {name!r} not found at {path} (is eclipse-sumo installed?)")
-    return path
+    """The executable ``name`` (``sumo``, ``sumo-gui``, ``netconvert``, ...)."""
+    found = Path(sumolib.checkBinary(name))
+    if not found.is_file():
+        raise FileNotFoundError(f"SUMO binary {name!r} not found (set SUMO_HOME or install "
+                                "eclipse-sumo)")
+    return found
+
+
+def sumo_version() -> str:
+    """SUMO's version as libsumo reports it, e.g. ``1.28.0``."""
+    import libsumo
+
+    return str(libsumo.simulation.getVersion()[1]).removeprefix("SUMO ").strip()

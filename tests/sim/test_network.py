@@ -1,4 +1,4 @@
-"""The committed network: rebuilt by networks/build.py it has the same lanes, and they are the
+"""The packaged network: rebuilt by networks/build.py it has the same lanes, and they are the
 lanes of sumo_apf.snapshot.Road()."""
 from __future__ import annotations
 
@@ -13,6 +13,8 @@ from sumo_apf.sim.network import NET_FILE
 from sumo_apf.sim.sumo_paths import binary
 from sumo_apf.snapshot import Road
 
+BUILD_SCRIPT = Path(__file__).resolve().parents[2] / "networks" / "build.py"
+
 
 def _lanes(net_file: Path) -> list[dict[str, str]]:
     """Every lane's attributes, with the edge id, in file order."""
@@ -22,7 +24,7 @@ def _lanes(net_file: Path) -> list[dict[str, str]]:
 
 def test_rebuilt_network_has_the_committed_lanes(tmp_path: Path) -> None:
     out = tmp_path / "rebuilt.net.xml"
-    subprocess.run([sys.executable, str(NET_FILE.parent / "build.py"), "--out", str(out)], check=True)
+    subprocess.run([sys.executable, str(BUILD_SCRIPT), "--out", str(out)], check=True)
     rebuilt, committed = _lanes(out), _lanes(NET_FILE)
     assert rebuilt == committed
     assert [lane["id"] for lane in committed] == ["road_0", "road_1"]

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<!-- Vehicle types of the co-simulation, loaded by sumo_apf/sim/bridge.py and networks/two_lane.sumocfg.
+<!-- Vehicle types of the co-simulation, loaded by sumo_apf/sim/bridge.py and two_lane.sumocfg.
      All use Krauss car following and the SL2015 lane-change model: the bridge runs the sublane model
      (lateral-resolution), with which SUMO refuses LC2013 ("not compatible with sublane simulation").
      latAlignment="center": drivers keep to their lane's centre between manoeuvres.
