@@ -6,12 +6,18 @@ the key and what is wrong; nothing written), 1 an internal error.
 from __future__ import annotations
 
 import argparse
+import os
+import re
 import sys
 from pathlib import Path
 from typing import Any, Sequence
 
 from sumo_apf.errors import InputError
 from sumo_apf.params import parse_value
+
+
+#: exit status when the reader of our output went away (128 + SIGPIPE, as a shell reports it)
+BROKEN_PIPE_EXIT = 141
 
 
 class _Parser(argparse.ArgumentParser):
@@ -43,14 +49,61 @@ def _default_out(path: Path) -> Path:
     return Path("results") / path.stem
 
 
+def _out_dir(args: argparse.Namespace, names: Sequence[str] = ()) -> Path:
+    """``--out`` (or its default), checked writable before anything runs."""
+    from sumo_apf.io.report import check_out_dir
+
+    out = args.out or _default_out(args.file)
+    check_out_dir(out, "--out", names)
+    return out
+
+
+def _positive_seconds(text: str) -> float:
+    """An argparse type: seconds > 0 (finite)."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected seconds, got {text!r}") from None
+    if not 0.0 < value < float("inf"):
+        raise argparse.ArgumentTypeError(f"expected seconds > 0, got {text!r}")
+    return value
+
+
+def _at_least_one(text: str) -> int:
+    """An argparse type: an integer >= 1."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer >= 1, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected an integer >= 1, got {text!r}")
+    return value
+
+
+def _check_display() -> None:
+    """sumo-gui needs a display: on X11/Wayland systems one of DISPLAY, WAYLAND_DISPLAY; a local
+    X display (``:N``) has its socket /tmp/.X11-unix/XN."""
+    if sys.platform.startswith(("win", "darwin")):
+        return
+    if not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
+        raise InputError("gui: no display (DISPLAY is not set); run it on a desktop or under "
+                         "xvfb-run, or use `sumo-apf scenario` headless")
+    local = re.fullmatch(r":(\d+)(?:\.\d+)?", os.environ.get("DISPLAY", ""))
+    if local and not os.environ.get("WAYLAND_DISPLAY") \
+            and not Path(f"/tmp/.X11-unix/X{local.group(1)}").exists():
+        raise InputError(f"gui: no X server on display {local.group(0)} (DISPLAY); run it on a "
+                         "desktop or under xvfb-run, or use `sumo-apf scenario` headless")
+
+
 def _cmd_scenario(args: argparse.Namespace) -> int:
     from sumo_apf.sim.episode import run_episode
     from sumo_apf.io.scenario import load_scenario
 
     scenario = load_scenario(args.file, _overrides(args.set))
     _check_seed(args.seed)
-    out = args.out or _default_out(args.file)
-    row = run_episode(scenario, args.seed, out_dir=out, plots=not args.no_plots)
+    out = _out_dir(args, ("trajectory.csv", "actors.csv", "metrics.csv"))
+    row = run_episode(scenario, args.seed, out_dir=out, plots=not args.no_plots,
+                      timeout_s=args.timeout)
     print(f"{scenario.name}: status {row['status']}"
           + (f" ({row['error']})" if row["error"] else "")
           + f", collision {row['collision']}, min TTC {row['min_ttc_s']} s -> {out}")
@@ -63,15 +116,21 @@ def _cmd_gui(args: argparse.Namespace) -> int:
 
     scenario = load_scenario(args.file, _overrides(args.set))
     _check_seed(args.seed)
+    _check_display()
     row = run_episode(scenario, args.seed, gui=True)
+    if row["status"] == "error":
+        print(f"sumo-apf: error: gui: {row['error']}", file=sys.stderr)
+        return 1
     print(f"{scenario.name}: status {row['status']}")
     return 0
 
 
 def _cmd_sweep(args: argparse.Namespace) -> int:
-    from sumo_apf.batch.sweep import run_sweep
+    from sumo_apf.batch.sweep import OUTPUT_NAMES, run_sweep
 
-    result = run_sweep(args.file, args.out, args.executor, args.workers, args.address, args.resume)
+    out = _out_dir(args, OUTPUT_NAMES)
+    result = run_sweep(args.file, out, args.executor, args.workers, args.address, args.resume,
+                       args.timeout)
     print(result)
     return 0
 
@@ -79,7 +138,11 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
 def _cmd_bench(args: argparse.Namespace) -> int:
     from sumo_apf.batch.bench import run_bench
 
-    run_bench(quick=args.quick, out_dir=args.out or Path("results") / "bench")
+    from sumo_apf.io.report import check_out_dir
+
+    out = args.out or Path("results") / "bench"
+    check_out_dir(out, "--out", ("bench.csv",))
+    run_bench(quick=args.quick, out_dir=out)
     return 0
 
 
@@ -108,6 +171,8 @@ def build_parser() -> argparse.ArgumentParser:
     episode_args(p)
     p.add_argument("--out", type=Path, help="output directory (default results/<file stem>/)")
     p.add_argument("--no-plots", action="store_true", help="skip the figures")
+    p.add_argument("--timeout", type=_positive_seconds, metavar="S",
+                   help="wall-clock budget of the episode (default: none)")
     p.set_defaults(run=_cmd_scenario)
 
     p = sub.add_parser("gui", help="watch the episode live in sumo-gui")
@@ -118,9 +183,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("file", type=Path, help="sweep file (TOML)")
     p.add_argument("--out", type=Path, help="output directory (default results/<file stem>/)")
     p.add_argument("--executor", choices=("local", "dask"), help="override the file's executor")
-    p.add_argument("--workers", type=int, help="worker processes")
+    p.add_argument("--workers", type=_at_least_one, help="worker processes")
     p.add_argument("--address", help="a running Dask scheduler, e.g. tcp://host:8786")
     p.add_argument("--resume", action="store_true", help="run only the pairs not yet in episodes.csv")
+    p.add_argument("--timeout", type=_positive_seconds, metavar="S",
+                   help="wall-clock budget of each episode (default: the file's "
+                        "executor.timeout_s, else 1800)")
     p.set_defaults(run=_cmd_sweep)
 
     p = sub.add_parser("bench", help="measure the cost figures of bench.csv")
@@ -137,10 +205,16 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of ``sumo-apf``."""
     try:
         args = build_parser().parse_args(argv)
-        return args.run(args)
+        code = args.run(args)
+        sys.stdout.flush()  # inside the try: a reader gone at the last flush is a broken pipe too
+        return code
     except InputError as err:
         print(f"sumo-apf: error: {err}", file=sys.stderr)
         return 2
+    except BrokenPipeError:  # `sumo-apf params | head`: the reader left; say nothing more
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())  # Python docs, "Note on SIGPIPE"
+        return BROKEN_PIPE_EXIT
 
 
 if __name__ == "__main__":

@@ -174,6 +174,11 @@ class MetricsParams:
                                 doc="TET/TIT threshold (Minderhoud & Bovy 2001)")
     actors_radius_m: float = _p(200.0, "-", "m", "-", 0.0, 3000.0, True,
                                 doc="actors.csv keeps vehicles within this distance of the ego")
+    contact_resolution_m: float = _p(0.05, "-", "m", "-", 0.0, 1.0,
+                                     doc="contact between steps: both footprints sampled every "
+                                         "this much relative motion (a car passed through in one "
+                                         "step is a collision); 0: tested at the steps only; "
+                                         "beyond the paper")
 
 
 @dataclass(frozen=True)

@@ -3,7 +3,9 @@ seed) pair exactly once, locally and through Dask with the same results, twice w
 results; a killed sweep resumes to the uninterrupted result; a failing episode is one error row;
 bad sweep files are InputErrors that write nothing."""
 import json
+import math
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -51,11 +53,16 @@ def write_sweep(directory: Path, axes: dict, seeds, executor: str = 'kind = "loc
     directory.mkdir(parents=True, exist_ok=True)
     (directory / "short.toml").write_text(textwrap.dedent(SHORT_SCENARIO))
     lines = ['name = "t"', f'scenario = "{scenario}"', f"seeds = {json.dumps(seeds)}", "[axes]"]
-    lines += [f'"{k}" = {json.dumps(v)}' for k, v in axes.items()]
+    lines += [f'"{k}" = [{", ".join(toml_value(x) for x in v)}]' for k, v in axes.items()]
     lines += ["[executor]", executor]
     path = directory / "sweep.toml"
     path.write_text("\n".join(lines) + "\n")
     return path
+
+
+def toml_value(v) -> str:
+    """A value as TOML text (json's, but nan as TOML writes it)."""
+    return "nan" if isinstance(v, float) and math.isnan(v) else json.dumps(v)
 
 
 def without_wall_time(rows):
@@ -108,21 +115,27 @@ def test_dask_gives_the_local_results(baseline, tmp_path):
 
 
 def test_killed_sweep_resumes_to_the_uninterrupted_result(baseline, tmp_path):
-    _, rows = baseline
+    """A rerun (no --resume) over a finished sweep's folder is killed mid-run: the folder's
+    outputs are still the finished run's; --resume continues the killed run to the
+    uninterrupted result and replaces them."""
+    result0, rows = baseline
     sweep_file = write_sweep(tmp_path, GRID_AXES, GRID_SEEDS)
     out = tmp_path / "out"
+    shutil.copytree(result0.out_dir, out)
+    before = {p.name: p.read_bytes() for p in out.iterdir() if p.is_file()}
     code = ("import sys; from pathlib import Path; from sumo_apf.batch.sweep import run_sweep; "
             "run_sweep(Path(sys.argv[1]), Path(sys.argv[2]), workers=1)")
     proc = subprocess.Popen([sys.executable, "-c", code, str(sweep_file), str(out)],
                             start_new_session=True, stderr=subprocess.DEVNULL)
-    episodes = out / "episodes.csv"
+    staged = out / report.STAGING_DIR / "episodes.csv"  # where a run streams its rows
     deadline = time.monotonic() + 120
-    while not (episodes.is_file() and report.read_rows(episodes)):
+    while not (staged.is_file() and report.read_rows(staged)):
         assert proc.poll() is None and time.monotonic() < deadline, "sweep ended before the kill"
         time.sleep(0.02)
     os.killpg(proc.pid, signal.SIGKILL)  # the sweep and its worker process, mid-run
     proc.wait()
-    kept = report.read_rows(episodes)
+    assert {p.name: p.read_bytes() for p in out.iterdir() if p.is_file()} == before
+    kept = report.read_rows(staged)
     assert 1 <= len(kept) < len(rows)
     result = run_sweep(sweep_file, out, workers=2, resume=True)
     assert (result.n_resumed, result.n_run) == (len(kept), len(rows) - len(kept))
@@ -130,16 +143,44 @@ def test_killed_sweep_resumes_to_the_uninterrupted_result(baseline, tmp_path):
     assert without_wall_time(resumed) == without_wall_time(rows)
     # the episodes finished before the kill are kept as they were (their wall times too)
     assert all(r in resumed for r in kept)
+    assert not (out / report.STAGING_DIR).exists()
 
 
-def test_failing_episode_is_an_error_row_and_the_others_finish(tmp_path):
-    # step_s = 0.0004 s passes the scenario's validation (> 0, <= duration_s) but SUMO refuses
-    # to start ("the minimum step-length is 0.001"); one worker: the next episode runs in the
-    # process whose SUMO start failed
-    sweep_file = write_sweep(tmp_path, {"step_s": [0.0004, 0.05]}, 1, 'kind = "local"\nworkers = 1')
+def test_resume_after_an_edit_of_the_scenario_is_refused(baseline, tmp_path):
+    result0, _ = baseline
+    sweep_file = write_sweep(tmp_path, GRID_AXES, GRID_SEEDS)
+    out = tmp_path / "out"
+    shutil.copytree(result0.out_dir, out)
+    scenario = tmp_path / "short.toml"
+    scenario.write_text(scenario.read_text().replace("duration_s = 4.0", "duration_s = 3.0"))
+    before = {p.name: p.read_bytes() for p in out.iterdir()}
+    with pytest.raises(InputError) as err:
+        run_sweep(sweep_file, out, resume=True)
+    message = str(err.value)
+    assert "episodes.csv" in message and "inputs changed" in message and "(scenario)" in message
+    assert {p.name: p.read_bytes() for p in out.iterdir()} == before
+
+
+def test_a_grown_grid_resumes_only_the_new_pairs(baseline, tmp_path):
+    result0, rows = baseline
+    out = tmp_path / "out"
+    shutil.copytree(result0.out_dir, out)
+    sweep_file = write_sweep(tmp_path, GRID_AXES, [0, 1, 2, 3])
+    result = run_sweep(sweep_file, out, resume=True)
+    assert (result.n_resumed, result.n_run) == (6, 2)
+    grown = report.read_rows(result.episodes_csv)
+    assert without_wall_time([r for r in grown if r["seed"] != "3"]) == without_wall_time(rows)
+
+
+def test_timed_out_episode_is_an_error_row_and_the_others_finish(tmp_path):
+    # 3600 s of simulated time end at the road's end (~117 s simulated, several seconds of wall
+    # time); a 3 s budget stops that episode, the 1 s one finishes; one worker: the next
+    # episode runs in the process of the stopped one
+    sweep_file = write_sweep(tmp_path, {"duration_s": [3600.0, 1.0]}, 1,
+                             'kind = "local"\nworkers = 1\ntimeout_s = 3.0')
     result = run_sweep(sweep_file, tmp_path / "out")
     bad, good = report.read_rows(result.episodes_csv)
-    assert bad["status"] == "error" and "SUMO" in bad["error"] and "\n" not in bad["error"]
+    assert bad["status"] == "error" and "wall-clock timeout: over 3 s" in bad["error"]
     assert bad["min_ttc_s"] == "" and good["status"] in ("ok", "collision")
     assert result.n_error == 1
     summary = report.read_rows(result.summary_csv)
@@ -158,7 +199,17 @@ def test_failing_episode_is_an_error_row_and_the_others_finish(tmp_path):
     ({FLOW: [300]}, 2, 'kind = "threads"', "short.toml", "executor.kind: 'threads' is unknown"),
     ({FLOW: [300]}, 2, 'workers = 0', "short.toml", "executor workers: expected an integer >= 1"),
     ({FLOW: [300]}, 2, 'kind = "local"', "absent.toml", "scenario: file not found"),
-    ({FLOW: [300]}, 0, 'kind = "local"', "short.toml", "seeds: expected a count >= 1"),
+    ({FLOW: [300]}, 0, 'kind = "local"', "short.toml", "seeds: expected a count in 1..10000"),
+    ({FLOW: [300]}, 2147483647, 'kind = "local"', "short.toml",
+     "seeds: expected a count in 1..10000"),
+    ({FLOW: list(range(101))}, 1000, 'kind = "local"', "short.toml",
+     "the grid has 101000 episodes (axis points x seeds), above the bound 100000"),
+    ({"apf.k_rp": [1.0, float("nan")]}, 2, 'kind = "local"', "short.toml",
+     'axes: "apf.k_rp": nan is not a finite number'),
+    ({"name": ["a", "b\nc"]}, 2, 'kind = "local"', "short.toml",
+     "axes: \"name\": 'b\\nc' holds a line break"),
+    ({FLOW: [300]}, 2, 'timeout_s = 0', "short.toml", "executor timeout_s: expected seconds"),
+    ({FLOW: [300]}, 2, 'kind = "local"', ".", "is a directory, not a scenario file"),
     ({FLOW: [300]}, [1, 1], 'kind = "local"', "short.toml", "seeds: duplicate seed"),
     ({FLOW: [300]}, [-1], 'kind = "local"', "short.toml", "seeds: -1 is not an integer"),
 ])

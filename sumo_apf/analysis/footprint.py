@@ -14,6 +14,12 @@ rectangle tested against is the axis-aligned box [-l/2, l/2] x [-w/2, w/2]:
 
 Touching rectangles count as overlapping (closed sets): ``distance == 0`` exactly where
 ``overlaps`` is true.
+
+Between two steps (:func:`swept_contact`) both rectangles move along straight lines with linearly
+turning headings; the motion is sampled so that no point of one moves more than a resolution
+relative to the other between samples, so contact the steps themselves would miss (a car passed
+through in one step: "tunnelling") is caught wherever the footprints overlap by more than about
+that resolution.
 """
 from __future__ import annotations
 
@@ -110,3 +116,49 @@ def distance(a: Rect | tuple, b: Rect | tuple) -> np.ndarray:
     ey = np.maximum(np.abs(y) - box_y, 0.0)
     d2 = (ex * ex + ey * ey).min(axis=0)
     return np.where(_overlaps(x, y, box_x, box_y), 0.0, np.sqrt(np.minimum(d2[0], d2[1])))
+
+
+def _interpolate(r0: tuple, r1: tuple, f: float) -> tuple:
+    """The rectangle(s) a fraction ``f`` of the way from ``r0`` to ``r1`` (heading the short way)."""
+    x0, y0, yaw0, length, width = r0
+    x1, y1, yaw1 = r1[:3]
+    dyaw = np.remainder(np.asarray(yaw1) - yaw0 + math.pi, 2.0 * math.pi) - math.pi
+    return (x0 + f * (np.asarray(x1) - x0), y0 + f * (np.asarray(y1) - y0), yaw0 + f * dyaw,
+            length, width)
+
+
+def swept_contact(a0: tuple, a1: tuple, b0: tuple, b1: tuple, resolution_m: float) -> np.ndarray:
+    """Whether rectangle ``a`` moving from ``a0`` to ``a1`` (float fields) and each rectangle of
+    ``b`` moving from ``b0`` to ``b1`` (array fields, same sizes at both ends) touch at a sample of
+    the step, both ends included; samples spaced by at most ``resolution_m`` of relative motion
+    (centre displacement plus heading change times half-diagonal)."""
+    b0 = tuple(np.asarray(v, dtype=float) for v in b0)
+    b1 = tuple(np.asarray(v, dtype=float) for v in b1)
+    hit = overlaps(a0, b0) | overlaps(a1, b1)
+    # candidates: the boxes bounding each one's two end footprints overlap
+    ax = [half_extents(r[2], r[3], r[4]) for r in (a0, a1)]
+    bx = [half_extents(r[2], r[3], r[4]) for r in (b0, b1)]
+    a_lo_x = min(a0[0] - ax[0][0], a1[0] - ax[1][0])
+    a_hi_x = max(a0[0] + ax[0][0], a1[0] + ax[1][0])
+    a_lo_y = min(a0[1] - ax[0][1], a1[1] - ax[1][1])
+    a_hi_y = max(a0[1] + ax[0][1], a1[1] + ax[1][1])
+    near = ~hit & (np.minimum(b0[0] - bx[0][0], b1[0] - bx[1][0]) <= a_hi_x) \
+        & (np.maximum(b0[0] + bx[0][0], b1[0] + bx[1][0]) >= a_lo_x) \
+        & (np.minimum(b0[1] - bx[0][1], b1[1] - bx[1][1]) <= a_hi_y) \
+        & (np.maximum(b0[1] + bx[0][1], b1[1] + bx[1][1]) >= a_lo_y)
+    idx = np.flatnonzero(near)
+    if idx.size == 0:
+        return hit
+    c0 = tuple(v[idx] for v in b0)
+    c1 = tuple(v[idx] for v in b1)
+    rel = np.hypot((a1[0] - a0[0]) - (c1[0] - c0[0]), (a1[1] - a0[1]) - (c1[1] - c0[1]))
+    turn_a = abs(math.remainder(a1[2] - a0[2], math.tau)) * 0.5 * math.hypot(a0[3], a0[4])
+    turn_b = np.abs(np.remainder(c1[2] - c0[2] + math.pi, math.tau) - math.pi) \
+        * 0.5 * np.hypot(c0[3], c0[4])
+    n = int(math.ceil(float((rel + turn_a + turn_b).max()) / resolution_m))
+    found = np.zeros(idx.size, dtype=bool)
+    for k in range(1, n):
+        f = k / n
+        found |= overlaps(_interpolate(a0, a1, f), _interpolate(c0, c1, f))
+    hit[idx] = found
+    return hit

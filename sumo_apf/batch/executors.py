@@ -13,13 +13,22 @@ the exception that stopped it (a dead worker included), so one bad task never st
   ``sumo_apf`` installed), else a ``LocalCluster`` of single-threaded worker processes.
   A task whose worker dies is retried by Dask and reported as ``KilledWorker`` after
   ``distributed.scheduler.allowed-failures`` deaths.
+
+Timeouts (``timeout_s``, the sweep's per-episode wall-clock budget): the episode loop itself stops
+at its budget (an error row, both executors). A task that does not return at all (stuck inside
+SUMO) is caught by the local pool only: after ``timeout_s`` plus a grace its worker is killed, the
+task yields a TimeoutError, and the tasks that shared the pool are run again.
 Reference: Python docs, concurrent.futures; Dask docs, dask.distributed "Futures".
 """
 from __future__ import annotations
 
 import logging
+import math
 import multiprocessing
 import os
+import shutil
+import tempfile
+import time
 from collections import deque
 from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
@@ -33,14 +42,25 @@ EXECUTOR_KINDS: tuple[str, ...] = ("local", "dask")
 #: One BLAS/OpenMP thread per worker process (what Dask's nanny sets for its workers too): the
 #: episode's small matrices gain nothing from threads, and N workers x N threads oversubscribe.
 _WORKER_ENV = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
+#: The default per-episode wall-clock budget (s) and its documented bound
+DEFAULT_TIMEOUT_S = 1800.0
+MAX_TIMEOUT_S = 86400.0
+
+
+def kill_after_s(timeout_s: float) -> float:
+    """When the local pool kills a worker whose task has not returned: the episode's own budget
+    plus a grace for it to notice and report (a quarter of it, at least 2 s)."""
+    return timeout_s + max(2.0, 0.25 * timeout_s)
 
 
 @dataclass(frozen=True)
 class ExecutorSpec:
-    """Which executor and how big: ``workers`` None = os.cpu_count(); ``address`` dask only."""
+    """Which executor and how big: ``workers`` None = os.cpu_count(); ``address`` dask only;
+    ``timeout_s``: each task's wall-clock budget (None: unlimited)."""
     kind: str = "local"
     workers: int | None = None
     address: str | None = None
+    timeout_s: float | None = None
 
     def __post_init__(self) -> None:
         if self.kind not in EXECUTOR_KINDS:
@@ -50,6 +70,11 @@ class ExecutorSpec:
                                          or not isinstance(self.workers, int)
                                          or self.workers < 1):
             raise InputError(f"executor workers: expected an integer >= 1, got {self.workers!r}")
+        t = self.timeout_s
+        if t is not None and (isinstance(t, bool) or not isinstance(t, (int, float))
+                              or not math.isfinite(t) or not 0 < t <= MAX_TIMEOUT_S):
+            raise InputError(f"executor timeout_s: expected seconds in (0, {MAX_TIMEOUT_S:g}], "
+                             f"got {t!r}")
         if self.address is not None and self.kind != "dask":
             raise InputError(f"executor address {self.address!r} needs kind 'dask', "
                              f"not {self.kind!r}")
@@ -78,8 +103,9 @@ class Executor(Protocol):
 class LocalExecutor:
     """A ``spawn`` process pool of ``workers`` processes, rebuilt when a worker dies."""
 
-    def __init__(self, workers: int) -> None:
+    def __init__(self, workers: int, timeout_s: float | None = None) -> None:
         self.workers = workers
+        self.timeout_s = timeout_s
         self._context = multiprocessing.get_context("spawn")
         self._pool: ProcessPoolExecutor | None = None
 
@@ -111,26 +137,49 @@ class LocalExecutor:
     def imap_unordered(self, fn: Callable[[Any], Any],
                        items: Sequence[Any]) -> Iterator[tuple[int, Outcome]]:
         """At most ``workers`` tasks in flight (so a broken pool has at most that many suspects);
-        suspects of a broken pool are re-run alone before anything else is submitted."""
+        suspects of a broken pool are re-run alone before anything else is submitted. A task
+        running longer than kill_after_s(timeout_s) yields a TimeoutError: the pool is killed
+        and the other tasks in flight go back to the queue."""
         assert self._pool is not None, "use LocalExecutor as a context manager"
         pending: deque[int] = deque(range(len(items)))
         suspects: deque[int] = deque()
         in_flight: dict[Future, int] = {}
+        started: dict[Future, float] = {}
+        limit_s = kill_after_s(self.timeout_s) if self.timeout_s is not None else None
+
+        def submit(i: int) -> None:
+            f = self._pool.submit(fn, items[i])
+            in_flight[f], started[f] = i, time.monotonic()
+
         while pending or suspects or in_flight:
             if suspects:
                 if not in_flight:
-                    i = suspects.popleft()
-                    in_flight[self._pool.submit(fn, items[i])] = i
+                    submit(suspects.popleft())
             else:
                 while pending and len(in_flight) < self.workers:
-                    i = pending.popleft()
-                    in_flight[self._pool.submit(fn, items[i])] = i
-            done, _ = wait(in_flight, return_when=FIRST_COMPLETED)
+                    submit(pending.popleft())
+            wait_s = None if limit_s is None else \
+                max(0.0, min(started[f] for f in in_flight) + limit_s - time.monotonic())
+            done, _ = wait(in_flight, timeout=wait_s, return_when=FIRST_COMPLETED)
+            if not done:  # a task overran its budget: kill the pool, blame it, requeue the rest
+                now = time.monotonic()
+                late = [f for f in in_flight if now - started[f] >= limit_s]
+                self._kill()
+                for f in late:
+                    yield in_flight.pop(f), TimeoutError(
+                        f"no result after {limit_s:g} s of wall-clock time (the episode's "
+                        f"timeout_s = {self.timeout_s:g} s): its worker was killed")
+                pending.extendleft(sorted(in_flight.values(), reverse=True))
+                in_flight.clear()
+                started.clear()
+                self._pool = self._new_pool()
+                continue
             if any(isinstance(f.exception(), BrokenProcessPool) for f in done):
                 done, _ = wait(in_flight)  # a broken pool fails every future still in flight
             broken = [in_flight[f] for f in done if isinstance(f.exception(), BrokenProcessPool)]
             for f in done:
                 i = in_flight.pop(f)
+                started.pop(f, None)
                 if not isinstance(f.exception(), BrokenProcessPool):
                     yield i, f.exception() or f.result()
             if len(broken) == 1:
@@ -140,6 +189,13 @@ class LocalExecutor:
                 suspects.extend(sorted(broken))
             if broken:
                 self._rebuild()
+
+    def _kill(self) -> None:
+        """Kills the pool's worker processes (a task stuck in C code does not return)."""
+        assert self._pool is not None
+        for process in list(getattr(self._pool, "_processes", {}).values()):
+            process.kill()
+        self._pool.shutdown(wait=True, cancel_futures=True)
 
 
 class DaskExecutor:
@@ -151,6 +207,7 @@ class DaskExecutor:
         self.address = address
         self._client: Any = None
         self._cluster: Any = None
+        self._scratch: str | None = None
 
     def __enter__(self) -> DaskExecutor:
         try:
@@ -159,9 +216,13 @@ class DaskExecutor:
             raise InputError(f"executor kind 'dask' needs dask.distributed "
                              f"(pip install 'sumo-apf[dask]'): {e}") from None
         if self.address is None:
+            # the workers' scratch space (dask-scratch-space, its *.lock files) in a folder of
+            # our own, removed on exit
+            self._scratch = tempfile.mkdtemp(prefix="sumo_apf_dask_")
             self._cluster = LocalCluster(n_workers=self.workers, threads_per_worker=1,
                                          processes=True, dashboard_address=None,
-                                         silence_logs=logging.ERROR)
+                                         silence_logs=logging.ERROR,
+                                         local_directory=self._scratch)
             self._client = Client(self._cluster)
         else:
             try:
@@ -176,7 +237,9 @@ class DaskExecutor:
             self._client.close()
         if self._cluster is not None:
             self._cluster.close()
-        self._client = self._cluster = None
+        if self._scratch is not None:
+            shutil.rmtree(self._scratch, ignore_errors=True)
+        self._client = self._cluster = self._scratch = None
 
     def imap_unordered(self, fn: Callable[[Any], Any],
                        items: Sequence[Any]) -> Iterator[tuple[int, Outcome]]:
@@ -202,4 +265,4 @@ def open_executor(spec: ExecutorSpec, max_workers: int | None = None) -> Executo
     workers = min(spec.n_workers, max_workers) if max_workers else spec.n_workers
     if spec.kind == "dask":
         return DaskExecutor(max(workers, 1), spec.address)
-    return LocalExecutor(max(workers, 1))
+    return LocalExecutor(max(workers, 1), spec.timeout_s)

@@ -24,7 +24,10 @@ one-line reason; the sweep goes on.
 """
 from __future__ import annotations
 
+import csv
 import itertools
+import math
+import re
 import sys
 import threading
 import tomllib
@@ -36,15 +39,22 @@ from typing import Any
 from tqdm import tqdm
 
 from sumo_apf.analysis import summary, sweep_plots
-from sumo_apf.io import report
+from sumo_apf.io import fingerprint, report
 from sumo_apf.errors import InputError
-from sumo_apf.batch.executors import EXECUTOR_KINDS, Executor, ExecutorSpec, open_executor
+from sumo_apf.batch.executors import (DEFAULT_TIMEOUT_S, EXECUTOR_KINDS, Executor, ExecutorSpec,
+                                      open_executor)
 from sumo_apf.analysis.metrics import METRIC_NAMES, METRICS_COLUMNS, error_row
 from sumo_apf.sim.episode import run_episode
-from sumo_apf.io.scenario import MAX_SEED, is_valid_key, load_scenario
+from sumo_apf.io.scenario import MAX_SEED, check_one_line, is_valid_key, load_scenario
+
+#: Documented bounds of a sweep (README, "Failures: what is guaranteed"): outside them, exit 2.
+MAX_SEEDS = 10_000  # seeds per axis point
+MAX_EPISODES = 100_000  # axis points x seeds
 
 SWEEP_KEYS: tuple[str, ...] = ("name", "scenario", "seeds", "axes", "executor")
-EXECUTOR_KEYS: tuple[str, ...] = ("kind", "workers", "address")
+EXECUTOR_KEYS: tuple[str, ...] = ("kind", "workers", "address", "timeout_s")
+#: the files a sweep writes besides its figures
+OUTPUT_NAMES: tuple[str, ...] = ("episodes.csv", "summary.csv", fingerprint.FILE_NAME)
 
 _EPISODE_LOCK = threading.Lock()  # libsumo: one simulation per process, even in a threaded worker
 
@@ -76,6 +86,7 @@ class EpisodeTask:
     seed: int
     scenario_name: str
     planner: str
+    timeout_s: float | None = None
 
 
 @dataclass(frozen=True)
@@ -106,8 +117,8 @@ def _seeds(path: Path, raw: Any) -> tuple[int, ...]:
     def is_int(v: Any) -> bool:
         return isinstance(v, int) and not isinstance(v, bool)
     if is_int(raw):
-        if not 1 <= raw <= MAX_SEED:
-            raise InputError(f"{path}: seeds: expected a count >= 1, got {raw!r}")
+        if not 1 <= raw <= MAX_SEEDS:
+            raise InputError(f"{path}: seeds: expected a count in 1..{MAX_SEEDS}, got {raw!r}")
         return tuple(range(raw))
     if not isinstance(raw, list) or not raw:
         raise InputError(f"{path}: seeds: expected a count or a non-empty list of integers, "
@@ -117,6 +128,8 @@ def _seeds(path: Path, raw: Any) -> tuple[int, ...]:
         raise InputError(f"{path}: seeds: {bad[0]!r} is not an integer in 0..{MAX_SEED}")
     if len(set(raw)) != len(raw):
         raise InputError(f"{path}: seeds: duplicate seed in {raw!r}")
+    if len(raw) > MAX_SEEDS:
+        raise InputError(f"{path}: seeds: {len(raw)} seeds, above the bound {MAX_SEEDS}")
     return tuple(raw)
 
 
@@ -135,11 +148,29 @@ def _axes(path: Path, raw: Any) -> tuple[tuple[str, tuple[Any, ...]], ...]:
         if any(isinstance(v, (list, dict)) for v in values):
             raise InputError(f"{path}: axes: \"{key}\": values must be numbers or strings, "
                              f"got {values!r}")
+        _check_axis_values(path, key, values)
         cells = [cell(v) for v in values]
         if len(set(cells)) != len(cells):
             raise InputError(f"{path}: axes: \"{key}\": duplicate value in {values!r}")
         axes.append((key, tuple(values)))
     return tuple(axes)
+
+
+def _check_axis_values(path: Path, key: str, values: Sequence[Any]) -> None:
+    """Every value one finite number or one line of text (a cell of episodes.csv)."""
+    for v in values:
+        if isinstance(v, float) and not math.isfinite(v):
+            raise InputError(f"{path}: axes: \"{key}\": {v!r} is not a finite number")
+        if isinstance(v, str):
+            check_one_line(f"{path}: axes: \"{key}\"", v)
+
+
+def _check_grid_size(path: Path, axes: Sequence[tuple[str, Sequence[Any]]], n_seeds: int) -> None:
+    """At most MAX_EPISODES episodes, checked before the grid is built."""
+    n = n_seeds * math.prod(len(values) for _, values in axes)
+    if n > MAX_EPISODES:
+        raise InputError(f"{path}: axes: the grid has {n} episodes (axis points x seeds), above "
+                         f"the bound {MAX_EPISODES}")
 
 
 def _executor(path: Path, raw: Any) -> ExecutorSpec:
@@ -155,7 +186,8 @@ def _executor(path: Path, raw: Any) -> ExecutorSpec:
         raise InputError(f"{path}: executor.kind: {kind!r} is unknown "
                          f"(known: {', '.join(EXECUTOR_KINDS)})")
     try:
-        return ExecutorSpec(kind, raw.get("workers"), raw.get("address"))
+        return ExecutorSpec(kind, raw.get("workers"), raw.get("address"),
+                            raw.get("timeout_s", DEFAULT_TIMEOUT_S))
     except InputError as e:
         raise InputError(f"{path}: {e}") from None
 
@@ -164,9 +196,11 @@ def load_sweep(path: Path) -> Sweep:
     """Read and validate a sweep file, loading the scenario at every axis point."""
     path = Path(path)
     try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
+        data = tomllib.loads(path.read_text(encoding="utf-8-sig"))  # a UTF-8 BOM is allowed
     except FileNotFoundError:
         raise InputError(f"{path}: sweep file not found") from None
+    except IsADirectoryError:
+        raise InputError(f"{path}: is a directory, not a sweep file") from None
     except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError) as e:
         raise InputError(f"{path}: cannot read the sweep file: {e}") from None
     unknown = sorted(set(data) - set(SWEEP_KEYS))
@@ -179,12 +213,15 @@ def load_sweep(path: Path) -> Sweep:
         raise InputError(f"{path}: scenario: expected the path of a scenario file, "
                          f"got {data.get('scenario')!r}")
     scenario_path = (path.parent / data["scenario"]).resolve()
+    if scenario_path.is_dir():
+        raise InputError(f"{path}: scenario: {scenario_path} is a directory, not a scenario file")
     if not scenario_path.is_file():
         raise InputError(f"{path}: scenario: file not found: {scenario_path}")
     if "seeds" not in data:
         raise InputError(f"{path}: seeds: missing (a count, or a list of integers)")
     seeds = _seeds(path, data["seeds"])
     axes = _axes(path, data.get("axes", {}))
+    _check_grid_size(path, axes, len(seeds))
     executor = _executor(path, data.get("executor", {}))
     keys = [k for k, _ in axes]
     points = tuple(itertools.product(*(values for _, values in axes)))
@@ -200,14 +237,15 @@ def load_sweep(path: Path) -> Sweep:
 
 
 def resolve_executor(file_spec: ExecutorSpec, kind: str | None, workers: int | None,
-                     address: str | None) -> ExecutorSpec:
+                     address: str | None, timeout_s: float | None = None) -> ExecutorSpec:
     """The sweep file's executor with the command line's choices on top. An ``address`` without
     an explicit ``kind`` means dask; ``workers`` does not apply to an existing Dask cluster."""
     if kind is None:
         kind = "dask" if address is not None else file_spec.kind
     if address is None and kind == file_spec.kind:
         address = file_spec.address
-    return ExecutorSpec(kind, workers if workers is not None else file_spec.workers, address)
+    return ExecutorSpec(kind, workers if workers is not None else file_spec.workers, address,
+                        timeout_s if timeout_s is not None else file_spec.timeout_s)
 
 
 def run_task(task: EpisodeTask) -> dict[str, Any]:
@@ -215,19 +253,20 @@ def run_task(task: EpisodeTask) -> dict[str, Any]:
     try:
         with _EPISODE_LOCK:
             scenario = load_scenario(task.scenario_path, dict(task.overrides))
-            return run_episode(scenario, task.seed, None, plots=False)
+            return run_episode(scenario, task.seed, None, plots=False, timeout_s=task.timeout_s)
     except Exception as e:  # an episode's failure is a result row; the sweep goes on
         return error_row(task.scenario_name, task.planner, task.seed, e)
 
 
-def tasks_of(sweep: Sweep) -> list[tuple[tuple[tuple[str, ...], int], EpisodeTask]]:
+def tasks_of(sweep: Sweep, timeout_s: float | None = None
+             ) -> list[tuple[tuple[tuple[str, ...], int], EpisodeTask]]:
     """Every ((axis cells, seed), task) of the grid, in grid order, seeds ascending."""
     out = []
     for point, (scenario_name, planner) in zip(sweep.points, sweep.labels):
         cells = tuple(cell(v) for v in point)
         for seed in sorted(sweep.seeds):
             task = EpisodeTask(sweep.scenario_path, tuple(zip(sweep.axis_keys, point)), seed,
-                               scenario_name, planner)
+                               scenario_name, planner, timeout_s)
             out.append(((cells, seed), task))
     return out
 
@@ -238,14 +277,49 @@ def _pair(row: Mapping[str, Any], axis_keys: Sequence[str]) -> tuple[tuple[str, 
 
 
 def _existing_rows(path: Path, columns: Sequence[str]) -> list[dict[str, Any]]:
-    """The rows of an episodes.csv to resume from; InputError if it is another sweep's."""
+    """The rows of an episodes.csv to resume from; InputError (one line naming the file and
+    the line) if it is another sweep's or damaged: not a UTF-8 CSV table, a row of the wrong
+    length, a seed that is not an integer."""
+    if path.is_dir():
+        raise InputError(f"{path}: is a directory, not an episodes table; run without --resume")
     if not path.is_file():
         return []
-    rows = report.read_rows(path)
+    try:
+        rows = report.read_rows(path)
+    except (UnicodeDecodeError, csv.Error) as e:
+        raise InputError(f"{path}: not a readable CSV table ({e}); run without --resume") from None
     if rows and list(rows[0]) != list(columns):
         raise InputError(f"{path}: its columns are not this sweep's ({', '.join(columns[:3])}, "
                          f"...); run without --resume to start fresh")
+    for line, row in enumerate(rows, start=2):
+        if None in row or None in row.values():
+            raise InputError(f"{path}: line {line}: not {len(columns)} cells (damaged); run "
+                             "without --resume")
+        if not re.fullmatch(r"[0-9]+", row["seed"]):
+            raise InputError(f"{path}: line {line}: seed {row['seed']!r} is not an integer "
+                             "(damaged); run without --resume")
     return rows
+
+
+def _resume_rows(out_dir: Path, columns: Sequence[str], inputs: Mapping[str, str]
+                 ) -> list[dict[str, Any]]:
+    """The rows a resumed run starts from: those of a killed run (staged in ``DIR/.partial``)
+    if there is one, else DIR's; InputError where their fingerprint is missing or another's."""
+    for where in (out_dir / report.STAGING_DIR, out_dir):
+        episodes = where / "episodes.csv"
+        if not episodes.exists():
+            continue
+        rows = _existing_rows(episodes, columns)
+        stored = fingerprint.read(where / fingerprint.FILE_NAME)
+        if stored is None:
+            raise InputError(f"{episodes}: no {fingerprint.FILE_NAME} beside it (a run of an "
+                             "earlier version?); run without --resume")
+        changed = fingerprint.changed(stored, inputs)
+        if changed:
+            raise InputError(f"{episodes}: the inputs changed since these rows were run "
+                             f"({', '.join(changed)}); run without --resume to start fresh")
+        return rows
+    return []
 
 
 def _in_grid_order(rows: Sequence[Mapping[str, Any]], order: Sequence[tuple[tuple[str, ...], int]],
@@ -256,14 +330,6 @@ def _in_grid_order(rows: Sequence[Mapping[str, Any]], order: Sequence[tuple[tupl
     for r in rows:
         first.setdefault(_pair(r, axis_keys), r)
     return sorted(first.values(), key=lambda r: rank.get(_pair(r, axis_keys), len(rank)))
-
-
-def _fresh_out_dir(out_dir: Path, resume: bool) -> None:
-    """Create the out dir; without ``resume``, drop an earlier run's episodes and summary."""
-    out_dir.mkdir(parents=True, exist_ok=True)
-    if not resume:
-        (out_dir / "episodes.csv").unlink(missing_ok=True)
-        (out_dir / "summary.csv").unlink(missing_ok=True)
 
 
 def _stream(pool: Executor, sweep: Sweep, todo: Sequence[tuple[tuple[tuple[str, ...], int],
@@ -291,34 +357,38 @@ def episode_columns(axis_keys: Sequence[str]) -> list[str]:
 
 def run_sweep(sweep_path: Path, out_dir: Path | None = None, executor: str | None = None,
               workers: int | None = None, address: str | None = None,
-              resume: bool = False) -> SweepResult:
+              resume: bool = False, timeout_s: float | None = None) -> SweepResult:
     """Run a sweep file (arguments override its ``[executor]``); see the module docstring."""
     sweep = load_sweep(Path(sweep_path))
-    spec = resolve_executor(sweep.executor, executor, workers, address)
+    spec = resolve_executor(sweep.executor, executor, workers, address, timeout_s)
     out_dir = Path(out_dir) if out_dir is not None else Path("results") / Path(sweep_path).stem
+    report.check_out_dir(out_dir, "output directory", OUTPUT_NAMES)
     columns = episode_columns(sweep.axis_keys)
-    episodes_csv = out_dir / "episodes.csv"
-    existing = _existing_rows(episodes_csv, columns) if resume else []
+    inputs = fingerprint.of_sweep(sweep.path, sweep.scenario_path)
+    existing = _resume_rows(out_dir, columns, inputs) if resume else []
     done = {_pair(r, sweep.axis_keys) for r in existing}
-    pairs = tasks_of(sweep)
+    pairs = tasks_of(sweep, spec.timeout_s)
     todo = [(pair, task) for pair, task in pairs if pair not in done]
+    staging = report.begin_outputs(out_dir, keep=("episodes.csv",) if resume else ())
+    episodes_csv = staging / "episodes.csv"
+    if not episodes_csv.is_file():  # a fresh run, or a resume of a completed one
+        report.write_csv(episodes_csv, columns, existing)
+    report.write_atomically(staging / fingerprint.FILE_NAME,
+                            lambda f: f.write(fingerprint.text(inputs)))
     if todo:
         with open_executor(spec, max_workers=len(todo)) as pool:
-            _fresh_out_dir(out_dir, resume)
             _stream(pool, sweep, todo, episodes_csv, columns, len(pairs))
-    else:
-        _fresh_out_dir(out_dir, resume)
-    rows = _in_grid_order(report.read_rows(episodes_csv) if episodes_csv.is_file() else [],
-                          [pair for pair, _ in pairs], sweep.axis_keys)
+    rows = _in_grid_order(report.read_rows(episodes_csv), [pair for pair, _ in pairs],
+                          sweep.axis_keys)
     report.write_csv(episodes_csv, columns, rows)
     points = [tuple(cell(v) for v in p) for p in sweep.points]
     summary_rows = summary.summarize(rows, sweep.axis_keys, points, METRIC_NAMES)
-    summary_csv = out_dir / "summary.csv"
-    report.write_csv(summary_csv, summary.summary_columns(sweep.axis_keys, METRIC_NAMES),
-                     summary_rows)
-    figures = sweep_plots.plot_sweep(summary_rows, sweep.axes, out_dir)
+    report.write_csv(staging / "summary.csv",
+                     summary.summary_columns(sweep.axis_keys, METRIC_NAMES), summary_rows)
+    figures = [out_dir / f.name for f in sweep_plots.plot_sweep(summary_rows, sweep.axes, staging)]
+    report.commit_outputs(out_dir)
     grid = {pair for pair, _ in pairs}
     in_grid = [r for r in rows if _pair(r, sweep.axis_keys) in grid]
-    return SweepResult(out_dir, episodes_csv, summary_csv, tuple(figures), len(in_grid),
-                       len(todo), len(pairs) - len(todo),
+    return SweepResult(out_dir, out_dir / "episodes.csv", out_dir / "summary.csv",
+                       tuple(figures), len(in_grid), len(todo), len(pairs) - len(todo),
                        sum(1 for r in in_grid if r["status"] == "error"))

@@ -8,6 +8,12 @@
   an earlier crash (power loss, full disk) is cut off first; :func:`read_rows` ignores a torn last
   line. One writer per file.
 
+- :func:`check_out_dir` tells before a run whether its output directory can be written, and
+  :func:`begin_outputs` / :func:`commit_outputs` replace a directory's outputs as a set: a run
+  writes into ``DIR/.partial/``; only when everything is there are the files renamed into DIR
+  (each rename atomic), and the previous run's outputs the new set lacks are removed (stale
+  figures). A killed run leaves DIR's previous outputs as they were.
+
 Cells: floats as Python's ``repr`` (shortest text that reads back to the same float: ``0.1``,
 ``1e-05``, ``inf``, ``-inf``), nan and None as empty, booleans as 1/0, integers as such, strings
 quoted by the csv module where needed.
@@ -18,12 +24,15 @@ import csv
 import io
 import math
 import os
+import shutil
 import tempfile
 from numbers import Integral, Real
 from pathlib import Path
 from typing import Any, BinaryIO, Callable, Iterable, Mapping, Sequence
 
 import numpy as np
+
+from sumo_apf.errors import InputError
 
 #: trajectory.csv: CONTRACT's columns, in order
 TRAJECTORY_CONTRACT_COLUMNS: tuple[str, ...] = (
@@ -196,3 +205,73 @@ def read_rows(path: str | os.PathLike) -> list[dict[str, str]]:
     data = Path(path).read_bytes()
     text = data[:data.rfind(b"\n") + 1].decode("utf-8")
     return list(csv.DictReader(io.StringIO(text, newline="")))
+
+
+#: Where a run stages its outputs inside its output directory, and the list of what it wrote.
+STAGING_DIR = ".partial"
+MANIFEST = ".outputs"
+#: What a run of an earlier version (no manifest) may have left: replaced by a new run's set
+_UNLISTED_OUTPUTS = ("episodes.csv", "summary.csv", "trajectory.csv", "actors.csv", "metrics.csv")
+
+
+def check_out_dir(path: str | os.PathLike, key: str = "--out",
+                  names: Sequence[str] = ()) -> None:
+    """InputError (naming ``key``) unless ``path`` is, or can be created as, a writable
+    directory where none of ``names`` is a directory. Leaves nothing behind."""
+    path = Path(path)
+    if path.exists() and not path.is_dir():
+        raise InputError(f"{key} {path}: is a file, not a directory")
+    probe = path
+    while not probe.exists() and probe != probe.parent:
+        probe = probe.parent
+    if not probe.is_dir():
+        raise InputError(f"{key} {path}: {probe} is a file, not a directory")
+    try:  # os.access says yes to root on a read-only file system: try it
+        fd, tmp = tempfile.mkstemp(dir=probe, prefix=".sumo_apf_probe.")
+        os.close(fd)
+        os.unlink(tmp)
+    except OSError as e:
+        raise InputError(f"{key} {path}: cannot write in {probe} ({e.strerror or e})") from None
+    for name in names:
+        if (path / name).is_dir():
+            raise InputError(f"{key} {path}: {name} is a directory, not a file")
+
+
+def begin_outputs(out_dir: str | os.PathLike, keep: Sequence[str] = ()) -> Path:
+    """The staging folder ``DIR/.partial`` of a run's outputs, created, holding only the staged
+    files named in ``keep`` (a resumed run continues the episodes of the run it resumes)."""
+    staging = Path(out_dir) / STAGING_DIR
+    if staging.is_dir():
+        for p in staging.iterdir():
+            if p.name not in keep:
+                shutil.rmtree(p) if p.is_dir() and not p.is_symlink() else p.unlink()
+    staging.mkdir(parents=True, exist_ok=True)
+    return staging
+
+
+def _previous_outputs(out_dir: Path) -> set[str]:
+    """The file names the last committed run wrote in ``out_dir``."""
+    manifest = out_dir / MANIFEST
+    if manifest.is_file():
+        names = manifest.read_text(encoding="utf-8").splitlines()
+        return {n for n in names if n and Path(n).name == n and not n.startswith(".")}
+    return {p.name for p in out_dir.glob("*.png")} | set(_UNLISTED_OUTPUTS)
+
+
+def commit_outputs(out_dir: str | os.PathLike) -> list[Path]:
+    """Moves every staged file (written durably already) into ``out_dir`` by an atomic rename,
+    records the set in ``DIR/.outputs``, removes the previous run's outputs the new set lacks,
+    then the staging folder; returns the new outputs' paths."""
+    out_dir = Path(out_dir)
+    staging = out_dir / STAGING_DIR
+    names = sorted(p.name for p in staging.iterdir() if p.is_file() and not p.name.startswith("."))
+    previous = _previous_outputs(out_dir)
+    for name in names:
+        os.replace(staging / name, out_dir / name)
+    text = "".join(f"{n}\n" for n in names).encode("utf-8")
+    write_atomically(out_dir / MANIFEST, lambda f: f.write(text))
+    for name in sorted(previous - set(names)):
+        (out_dir / name).unlink(missing_ok=True)
+    shutil.rmtree(staging)
+    _fsync_dir(out_dir)
+    return [out_dir / n for n in names]

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import copy
 import math
+import re
 import tomllib
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -27,6 +28,21 @@ from sumo_apf.sim.network import ACTOR_VTYPES, load_network, vtype_defaults
 PLANNERS = ("improved_apf", "classic_apf", "sumo")
 MAX_SEED: int = 2**31 - 1  # SUMO's --seed is a C int
 BEHAVIORS = ("constant", "sumo")
+
+# Documented bounds (README, "Failures: what is guaranteed"); outside them a file is bad input.
+#: step_s: SUMO's clock counts whole milliseconds; the controllers were tried from 0.01 s to 0.5 s
+STEP_S_MIN, STEP_S_MAX = 0.01, 0.5
+MAX_DURATION_S = 3600.0  # simulated time of one episode
+MAX_SPEED_KMH = 250.0  # the ego's, an actor's and the background traffic's speed
+MAX_SPEED_STD_KMH = 50.0  # spread of the background traffic's desired speeds
+MAX_VEHICLE_LENGTH_M = 30.0  # an actor's length (an articulated truck is ~25 m)
+MAX_VEHICLE_MASS_KG = 60000.0  # an actor's mass
+MAX_DECEL_MPS2 = 15.0  # an actor's braking deceleration (as params' a_br)
+MAX_CLEAR_M = 1000.0  # traffic.clear_m
+#: the ids SumoBridge.add_background_traffic gives its vehicles (pre-filled pf<lane>.<k>, inflow
+#: bg<lane>.<k>): an actor may not take one
+BACKGROUND_ID = re.compile(r"(?:pf|bg)[0-9]+\.[0-9]+")
+_LINE_BREAK = re.compile(r"[\x00-\x1f\x7f\u2028\u2029\x85]")  # control characters, line separators
 
 _TOP = {"name": str, "duration_s": float, "step_s": float, "ego": dict, "actors": list,
         "traffic": dict, "planner": dict, "params": dict}
@@ -116,7 +132,8 @@ def _check_type(where: str, value: Any, want: Any) -> Any:
             raise InputError(f"{where}: expected an integer, got {value!r}")
         return value
     if not isinstance(value, want):
-        raise InputError(f"{where}: expected {want.__name__}, got {value!r}")
+        what = {dict: "a table", list: "an array", str: "a string"}.get(want, want.__name__)
+        raise InputError(f"{where}: expected {what}, got {value!r}")
     return value
 
 
@@ -161,9 +178,14 @@ def apply_overrides(raw: dict[str, Any], overrides: Mapping[str, Any], src: str)
             raw[head] = value
         elif head == "actors":
             actor_id, _, field = rest.partition(".")
-            match = [a for a in raw.get("actors", []) if isinstance(a, dict) and a.get("id") == actor_id]
-            if not match or not field:
+            actors = raw.get("actors", [])
+            match = [a for a in actors if isinstance(a, dict) and a.get("id") == actor_id] \
+                if isinstance(actors, list) else []
+            if not match:
                 raise InputError(f"{src}: {key}: no actor with id {actor_id!r}")
+            if not field:
+                raise InputError(f"{src}: {key}: names no field; expected actors.{actor_id}.FIELD "
+                                 f"(fields: {', '.join(k for k in _ACTOR if k != 'id')})")
             match[0][field] = value
         else:
             raw.setdefault(head, {})
@@ -178,9 +200,11 @@ def load_scenario(path: Path | str, overrides: Mapping[str, Any] | None = None) 
     path = Path(path)
     src = str(path)
     try:
-        raw = tomllib.loads(path.read_text(encoding="utf-8"))
+        raw = tomllib.loads(path.read_text(encoding="utf-8-sig"))  # a UTF-8 BOM is allowed
     except FileNotFoundError:
         raise InputError(f"{src}: no such scenario file") from None
+    except IsADirectoryError:
+        raise InputError(f"{src}: is a directory, not a scenario file") from None
     except (OSError, UnicodeDecodeError) as err:
         raise InputError(f"{src}: cannot read: {err}") from None
     except tomllib.TOMLDecodeError as err:
@@ -195,8 +219,9 @@ def parse_scenario(raw: dict[str, Any], path: Path) -> Scenario:
     for key in ("name", "duration_s", "step_s", "ego"):
         if key not in top:
             raise InputError(f"{src}: {key}: missing")
-    _positive(src, "duration_s", top["duration_s"])
-    _positive(src, "step_s", top["step_s"])
+    check_one_line(f"{src}: name", top["name"])
+    _check_duration(src, top["duration_s"])
+    _check_step(src, top["step_s"])
     if top["step_s"] > top["duration_s"]:
         raise InputError(f"{src}: step_s: {top['step_s']} is longer than duration_s")
     net = load_network()
@@ -209,6 +234,7 @@ def parse_scenario(raw: dict[str, Any], path: Path) -> Scenario:
     ego = EgoSpec(**ego_raw)
     _check_lane(src, "ego.lane", ego.lane, n_lanes)
     _positive(src, "ego.speed_kmh", ego.speed_kmh, allow_zero=True)
+    _at_most(src, "ego.speed_kmh", ego.speed_kmh, MAX_SPEED_KMH, "km/h")
 
     actors = tuple(_actor(src, i, a, n_lanes) for i, a in enumerate(top.get("actors", [])))
     _check_ids(src, actors)
@@ -219,6 +245,7 @@ def parse_scenario(raw: dict[str, Any], path: Path) -> Scenario:
     if traffic.flow_vph_per_lane > 3600:
         raise InputError(f"{src}: traffic.flow_vph_per_lane: {traffic.flow_vph_per_lane} exceeds "
                          "3600 veh/h/lane")
+    _check_traffic_bounds(src, traffic)
 
     planner = _table(src, "planner.", top.get("planner", {}), _PLANNER)
     kind = planner.get("kind", "improved_apf")
@@ -249,6 +276,7 @@ def _actor(src: str, i: int, raw: Any, n_lanes: int) -> ActorSpec:
     for key in ("id", "lane", "offset_m", "speed_kmh"):
         if key not in a:
             raise InputError(f"{src}: {where}{key}: missing")
+    check_one_line(f"{src}: {where}id", a["id"])
     where = f"actors.{a['id']}."
     behavior = a.get("behavior", "constant")
     if behavior not in BEHAVIORS:
@@ -262,6 +290,7 @@ def _actor(src: str, i: int, raw: Any, n_lanes: int) -> ActorSpec:
     sizes = {k: a.get(k, vtype_defaults()[vtype][k]) for k in ("length_m", "width_m", "mass_kg", "decel_mps2")}
     for key, value in sizes.items():
         _positive(src, where + key, value)
+    _check_actor_bounds(src, where, a["speed_kmh"][1], sizes)
     if sizes["width_m"] > 3.75:
         raise InputError(f"{src}: {where}width_m: {sizes['width_m']} is wider than a lane")
     return ActorSpec(id=a["id"], lane=a["lane"], offset_m=a["offset_m"], speed_kmh=a["speed_kmh"],
@@ -273,7 +302,52 @@ def _check_ids(src: str, actors: tuple[ActorSpec, ...]) -> None:
     for a in actors:
         if a.id in seen or a.id == "ego" or not a.id.strip():
             raise InputError(f"{src}: actors.{a.id}.id: duplicate or reserved id {a.id!r}")
+        if BACKGROUND_ID.fullmatch(a.id):
+            raise InputError(f"{src}: actors.{a.id}.id: {a.id!r} is reserved for the background "
+                             "traffic (pf<lane>.<k>, bg<lane>.<k>)")
         seen.add(a.id)
+
+
+def check_one_line(where: str, value: str) -> None:
+    """Text that goes into CSV cells and messages (a name, an id, an axis value): one line, no
+    control characters; InputError naming ``where`` otherwise."""
+    if _LINE_BREAK.search(value):
+        raise InputError(f"{where}: {value!r} holds a line break or control character")
+
+
+def _at_most(src: str, key: str, value: float, limit: float, unit: str) -> None:
+    if value > limit:
+        raise InputError(f"{src}: {key}: {value:g} {unit} is above the bound {limit:g} {unit}")
+
+
+def _check_duration(src: str, duration_s: float) -> None:
+    _positive(src, "duration_s", duration_s)
+    _at_most(src, "duration_s", duration_s, MAX_DURATION_S, "s")
+
+
+def _check_step(src: str, step_s: float) -> None:
+    """step_s: whole milliseconds (SUMO's clock) in [STEP_S_MIN, STEP_S_MAX]."""
+    _positive(src, "step_s", step_s)
+    if abs(step_s * 1000.0 - round(step_s * 1000.0)) > 1e-9:
+        raise InputError(f"{src}: step_s: {step_s!r} s is not a whole number of milliseconds "
+                         "(SUMO's clock resolution)")
+    if not STEP_S_MIN <= step_s <= STEP_S_MAX:
+        raise InputError(f"{src}: step_s: {step_s!r} s is outside the supported range "
+                         f"{STEP_S_MIN:g}..{STEP_S_MAX:g} s")
+
+
+def _check_traffic_bounds(src: str, traffic: TrafficSpec) -> None:
+    _at_most(src, "traffic.speed_kmh", traffic.speed_kmh, MAX_SPEED_KMH, "km/h")
+    _at_most(src, "traffic.speed_std_kmh", traffic.speed_std_kmh, MAX_SPEED_STD_KMH, "km/h")
+    _at_most(src, "traffic.clear_m", traffic.clear_m, MAX_CLEAR_M, "m")
+
+
+def _check_actor_bounds(src: str, where: str, max_speed_kmh: float,
+                        sizes: Mapping[str, float]) -> None:
+    _at_most(src, f"{where}speed_kmh", max_speed_kmh, MAX_SPEED_KMH, "km/h")
+    _at_most(src, f"{where}length_m", sizes["length_m"], MAX_VEHICLE_LENGTH_M, "m")
+    _at_most(src, f"{where}mass_kg", sizes["mass_kg"], MAX_VEHICLE_MASS_KG, "kg")
+    _at_most(src, f"{where}decel_mps2", sizes["decel_mps2"], MAX_DECEL_MPS2, "m/s^2")
 
 
 def _check_placement(src: str, ego: EgoSpec, actors: tuple[ActorSpec, ...], ego_len: float,

@@ -20,8 +20,11 @@ https://sumo.dlr.de/docs/Car-Following-Models/Krauss.html
 """
 from __future__ import annotations
 
+import contextlib
+import io
 import math
 import os
+import warnings
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from pathlib import Path
@@ -43,6 +46,7 @@ _SUMO_ERRORS = (libsumo.TraCIException, libsumo.FatalTraCIError,
                 traci.TraCIException, traci.FatalTraCIError)
 _CONTEXT_VARS = (tc.VAR_POSITION, tc.VAR_ANGLE, tc.VAR_SPEED, tc.VAR_LANE_INDEX,
                  tc.VAR_LENGTH, tc.VAR_WIDTH, tc.VAR_TYPE)
+_GUI_START_RETRIES = 8  # traci.start: connection attempts 1 s apart (its default 60 takes a minute)
 _SPEED_CLIP_STD = 2.0  # background speeds: a normal truncated at +-2 standard deviations
 
 
@@ -177,8 +181,10 @@ class SumoBridge:
         cmd = sumo_command(self.config)
         if self.config.gui:
             label = f"sumo_apf_{id(self)}"
-            try:
-                traci.start(cmd, label=label)
+            try:  # traci's own retry messages (one per second, relaunching) are not ours to print
+                with warnings.catch_warnings(), contextlib.redirect_stdout(io.StringIO()):
+                    warnings.simplefilter("ignore")
+                    traci.start(cmd, label=label, numRetries=_GUI_START_RETRIES)
             except (*_SUMO_ERRORS, OSError) as e:
                 raise SumoError(f"sumo-gui failed to start: {_one_line(e)}") from e
             self._api = traci.getConnection(label)

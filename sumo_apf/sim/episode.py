@@ -29,10 +29,18 @@ from sumo_apf.snapshot import Snapshot
 from sumo_apf.vehicle.state import EgoState
 
 EGO_ID = "ego"
+#: The episode ends (status ok) when the ego's front bumper would come this close to the road's
+#: end in the next step: SUMO removes a vehicle whose front passes it (the ``sumo`` baseline), and
+#: our ego must not drive on off the network either. Covers SUMO's acceleration within a step.
+ROAD_END_MARGIN_M = 1.0
 
 
 class EgoLeftRoad(RuntimeError):
     """The ego's centre left the road: the episode ends with status ``error``."""
+
+
+class EpisodeTimeout(RuntimeError):
+    """The episode used up its wall-clock budget: it ends with status ``error``."""
 
 
 @dataclass
@@ -110,19 +118,26 @@ class _Recorder:
 
 
 def run_episode(scenario: Scenario, seed: int, out_dir: Path | None = None, plots: bool = False,
-                profile_s: dict[str, float] | None = None, gui: bool = False) -> dict[str, Any]:
+                profile_s: dict[str, float] | None = None, gui: bool = False,
+                timeout_s: float | None = None) -> dict[str, Any]:
     """Runs one episode; returns its metrics row (METRICS_COLUMNS). With ``out_dir`` the
     trajectory, actors and metrics CSVs (and with ``plots`` the figures) are written there.
-    Failures inside the loop (SUMO errors, the ego leaving the road) give status ``error``."""
-    result = simulate(scenario, seed, keep_tables=out_dir is not None, profile_s=profile_s, gui=gui)
+    Failures inside the loop (SUMO errors, the ego leaving the road, more than ``timeout_s`` of
+    wall-clock time) give status ``error``."""
+    result = simulate(scenario, seed, keep_tables=out_dir is not None, profile_s=profile_s, gui=gui,
+                      timeout_s=timeout_s)
     if out_dir is not None:
         write_outputs(out_dir, result, plots, scenario)
     return result.row
 
 
 def simulate(scenario: Scenario, seed: int, keep_tables: bool = True,
-             profile_s: dict[str, float] | None = None, gui: bool = False) -> EpisodeResult:
-    """The closed loop; see the module docstring."""
+             profile_s: dict[str, float] | None = None, gui: bool = False,
+             timeout_s: float | None = None) -> EpisodeResult:
+    """The closed loop; see the module docstring. It ends at ``duration_s``, at a collision
+    (also one between two steps, footprint.swept_contact), or when the ego reaches the road's end
+    (status ok; ``sim_time_s`` says when); after ``timeout_s`` of wall-clock time it stops with
+    status error."""
     wall0 = time.perf_counter()
     params, dt = scenario.params, scenario.step_s
     rng = np.random.default_rng(seed)
@@ -133,6 +148,8 @@ def simulate(scenario: Scenario, seed: int, keep_tables: bool = True,
     watch = Stopwatch(profile_s)
     rec = _Recorder(scenario.n_steps, keep_tables, params.metrics.actors_radius_m)
     error, ssm_ttc = None, None
+    resolution_m = params.metrics.contact_resolution_m
+    before: tuple[tuple, dict[str, int], tuple] | None = None  # last step's ego box, ids, others
     config = BridgeConfig.from_params(params, dt, seed, gui=gui)
     try:
         with SumoBridge(config) as bridge:
@@ -155,6 +172,11 @@ def simulate(scenario: Scenario, seed: int, keep_tables: bool = True,
                 others = (xs, ys, yaws, lens, wids)
                 min_gap = float(footprint.distance(ego_box, others).min()) if len(xs) else math.inf
                 hit = min_gap == 0.0  # distance is 0 exactly where the footprints overlap
+                ids = {o.id: i for i, o in enumerate(truth)}
+                if not hit and before is not None and resolution_m > 0.0 \
+                        and _contact_since(before, ego_box, ids, others, resolution_m):
+                    hit, min_gap = True, 0.0
+                before = (ego_box, ids, others)
                 lead_gap, lead_speed = metrics.leader(*ego_box, xs, ys, yaws, lens, wids, speeds)
                 rec.cols["min_gap_m"][k] = min_gap
                 rec.cols["leader_gap_m"][k] = lead_gap
@@ -172,12 +194,39 @@ def simulate(scenario: Scenario, seed: int, keep_tables: bool = True,
                     break
                 if not road.y_right_m <= ego.y_m <= road.y_left_m:
                     raise EgoLeftRoad(f"ego left the road at t = {t:.2f} s (y = {ego.y_m:.2f} m)")
+                if _reaches_road_end(ego_box, ego.speed_mps, dt, net.length_m):
+                    break  # status ok; sim_time_s is the time on the road
+                if timeout_s is not None and time.perf_counter() - wall0 > timeout_s:
+                    raise EpisodeTimeout(f"wall-clock timeout: over {timeout_s:g} s at simulated "
+                                         f"t = {t:.2f} s")
                 ego = driver.advance(ego, decision, bridge)
             ssm_ttc = bridge.ssm_min_ttc_s()
-    except (SumoError, EgoLeftRoad) as err:
+    except (SumoError, EgoLeftRoad, EpisodeTimeout) as err:
         error = str(err)
     return _result(scenario, seed, rec, error, ssm_ttc, dt, net.length_m, road.n_lanes,
                    time.perf_counter() - wall0, keep_tables)
+
+
+def _contact_since(before: tuple[tuple, dict[str, int], tuple], ego_box: tuple,
+                   ids: dict[str, int], others: tuple, resolution_m: float) -> bool:
+    """Whether the ego touched a vehicle between the last step and this one (vehicles seen at
+    both steps, matched by id)."""
+    box0, ids0, others0 = before
+    common = [vid for vid in ids if vid in ids0]
+    if not common:
+        return False
+    i0 = np.array([ids0[v] for v in common])
+    i1 = np.array([ids[v] for v in common])
+    return bool(footprint.swept_contact(box0, ego_box, tuple(a[i0] for a in others0),
+                                        tuple(a[i1] for a in others), resolution_m).any())
+
+
+def _reaches_road_end(ego_box: tuple, speed_mps: float, dt: float, road_length_m: float) -> bool:
+    """Whether the ego's front bumper would reach the road's end (x along the road) in the next
+    step, within ROAD_END_MARGIN_M."""
+    x, _, yaw, length, _ = ego_box
+    front_x = x + 0.5 * length * math.cos(yaw)
+    return front_x + max(speed_mps, 0.0) * dt + ROAD_END_MARGIN_M >= road_length_m
 
 
 def _setup(bridge: SumoBridge, scenario: Scenario, rng: np.random.Generator, road) -> EgoState:
@@ -244,14 +293,14 @@ def _result(scenario: Scenario, seed: int, rec: _Recorder, error: str | None,
 
 def write_outputs(out_dir: Path, result: EpisodeResult, plots: bool,
                   scenario: Scenario) -> list[Path]:
-    """trajectory.csv, actors.csv, metrics.csv (each written atomically) and the figures."""
-    out_dir.mkdir(parents=True, exist_ok=True)
-    written = [out_dir / "trajectory.csv", out_dir / "actors.csv", out_dir / "metrics.csv"]
-    report.write_csv(written[0], report.TRAJECTORY_COLUMNS, result.trajectory)
-    report.write_csv(written[1], report.ACTORS_COLUMNS, result.actors)
-    report.write_csv(written[2], metrics.METRICS_COLUMNS, [result.row])
+    """trajectory.csv, actors.csv, metrics.csv and the figures, staged and then put in
+    ``out_dir`` as a set (report.commit_outputs): an earlier run's figures do not outlive it."""
+    staging = report.begin_outputs(out_dir)
+    report.write_csv(staging / "trajectory.csv", report.TRAJECTORY_COLUMNS, result.trajectory)
+    report.write_csv(staging / "actors.csv", report.ACTORS_COLUMNS, result.actors)
+    report.write_csv(staging / "metrics.csv", metrics.METRICS_COLUMNS, [result.row])
     if plots and result.trajectory and len(result.trajectory["time_s"]):
         from sumo_apf.analysis import plots as figures
-        written += figures.plot_episode(out_dir, result.trajectory, result.actors,
-                                        load_network().road, scenario.params.vehicle)
-    return written
+        figures.plot_episode(staging, result.trajectory, result.actors, load_network().road,
+                             scenario.params.vehicle)
+    return report.commit_outputs(out_dir)

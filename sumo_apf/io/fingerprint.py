@@ -1,0 +1,68 @@
+"""A fingerprint of a sweep's resolved inputs, kept beside its results (``fingerprint.json``) so
+that ``--resume`` never mixes episodes of different inputs.
+
+Each part is a SHA-256 of canonical JSON (sorted keys) or a version string:
+- ``scenario``: the scenario file's content as parsed (comments and layout do not count);
+- ``parameters``: every parameter's default (params.describe), i.e. what the code would use
+  where the files say nothing;
+- ``sweep``: the sweep file's content (informative: a grown grid resumes, since rows are matched
+  by their axis values and seed);
+- ``sumo``: SUMO's version; ``package``: sumo_apf's version.
+:func:`changed` names the parts, other than ``sweep``, in which two fingerprints differ.
+"""
+from __future__ import annotations
+
+import hashlib
+import json
+import tomllib
+from pathlib import Path
+from typing import Any, Mapping
+
+FILE_NAME = "fingerprint.json"
+#: the parts that must match for a resume (``sweep`` may grow)
+MUST_MATCH: tuple[str, ...] = ("scenario", "parameters", "sumo", "package")
+
+
+def _digest(data: Any) -> str:
+    text = json.dumps(data, sort_keys=True, separators=(",", ":"), default=repr)
+    return hashlib.sha256(text.encode("utf-8")).hexdigest()
+
+
+def _toml(path: Path) -> Any:
+    return tomllib.loads(path.read_text(encoding="utf-8-sig"))
+
+
+def sumo_version() -> str:
+    """SUMO's version, as libsumo reports it."""
+    import libsumo
+
+    return str(libsumo.getVersion()[1])
+
+
+def of_sweep(sweep_path: Path, scenario_path: Path) -> dict[str, str]:
+    """The fingerprint of a sweep file and its scenario (both already validated)."""
+    from sumo_apf import __version__
+    from sumo_apf.params import describe
+
+    defaults = {row["key"]: row["default"] for row in describe()}
+    return {"scenario": _digest(_toml(scenario_path)), "parameters": _digest(defaults),
+            "sweep": _digest(_toml(sweep_path)), "sumo": sumo_version(), "package": __version__}
+
+
+def changed(old: Mapping[str, Any], new: Mapping[str, str]) -> list[str]:
+    """The parts of MUST_MATCH in which ``old`` differs from ``new``."""
+    return [part for part in MUST_MATCH if old.get(part) != new[part]]
+
+
+def read(path: Path) -> dict[str, Any] | None:
+    """A stored fingerprint; None when the file is missing or not a JSON object."""
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, ValueError):
+        return None
+    return data if isinstance(data, dict) else None
+
+
+def text(fingerprint: Mapping[str, str]) -> bytes:
+    """The file's content."""
+    return (json.dumps(dict(fingerprint), indent=2, sort_keys=True) + "\n").encode("utf-8")
