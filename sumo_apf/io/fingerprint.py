@@ -14,9 +14,10 @@ from __future__ import annotations
 
 import hashlib
 import json
-from sumo_apf.io.toml_compat import tomllib
 from pathlib import Path
 from typing import Any, Mapping
+
+from sumo_apf.io.toml_compat import tomllib
 
 FILE_NAME = "fingerprint.json"
 #: the parts that must match for a resume (``sweep`` may grow)
