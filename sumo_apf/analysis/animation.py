@@ -34,6 +34,7 @@ _AXES_RECT = (0.06, 0.24, 0.92, 0.70)   # left, bottom, width, height (figure fr
 _ROAD_GREY = "0.35"
 _OTHER_COLOUR = "0.75"
 _DASH_M = (3.0, 9.0)                    # lane divider: 3 m dashes, 9 m gaps
+_EDGE_INSET_M = 0.2                     # edge lines inside the carriageway
 _NAMES = {"lane_keeping": "lane keeping", "lane_change": "lane change",
           "following": "following", "emergency": "emergency"}
 
@@ -108,7 +109,7 @@ class _Scene:
         ax.set_ylabel("y (m)")
         ax.add_patch(Rectangle((self.left_m, road.y_right_m), view_width_m,
                                road.y_left_m - road.y_right_m, color=_ROAD_GREY, zorder=0))
-        for y in (road.y_right_m, road.y_left_m):
+        for y in (road.y_right_m + _EDGE_INSET_M, road.y_left_m - _EDGE_INSET_M):
             ax.axhline(y, color="white", lw=1.5, zorder=1)
         legend = [Patch(color=_rgb(COLOURS[m]), label=f"ego: {_NAMES[m]}") for m in COLOURS]
         legend += [Patch(color=_rgb(FOCUS_COLOUR), label="followed / yielded to"),
