@@ -23,6 +23,8 @@ import numpy as np
 from sumo_apf.errors import InputError
 from sumo_apf.params import ParamError, Params, build_params, is_param_key, known_keys
 from sumo_apf.sim.network import ACTOR_VTYPES, load_network, vtype_defaults
+from sumo_apf.sim.scripted_actors import (LANE_CHANGE, MANEUVER_KINDS, SPEED, Maneuver,
+                                          speed_pieces, speed_at)
 
 PLANNERS = ("improved_apf", "classic_apf", "sumo")
 MAX_SEED: int = 2**31 - 1  # SUMO's --seed is a C int
@@ -32,7 +34,12 @@ _TOP = {"name": str, "duration_s": float, "step_s": float, "ego": dict, "actors"
         "traffic": dict, "planner": dict, "params": dict}
 _EGO = {"lane": int, "speed_kmh": float, "start_m": float}
 _ACTOR = {"id": str, "lane": int, "offset_m": "range", "speed_kmh": "range", "behavior": str,
-          "vtype": str, "length_m": float, "width_m": float, "mass_kg": float, "decel_mps2": float}
+          "vtype": str, "length_m": float, "width_m": float, "mass_kg": float, "decel_mps2": float,
+          "lateral_offset_m": float, "maneuvers": list}
+#: keys of one [[actors.maneuvers]] table: common, then per kind (all required)
+_MANEUVER = {"at_s": float, "kind": str, "to_lane": int, "lateral_speed_mps": float,
+             "to_kmh": float, "accel_mps2": float}
+_MANEUVER_KEYS = {LANE_CHANGE: ("to_lane", "lateral_speed_mps"), SPEED: ("to_kmh", "accel_mps2")}
 _TRAFFIC = {"flow_vph_per_lane": float, "speed_kmh": float, "speed_std_kmh": float,
             "clear_m": float}
 _PLANNER = {"kind": str}
@@ -65,6 +72,13 @@ class ActorSpec:
     width_m: float
     mass_kg: float
     decel_mps2: float
+    lateral_offset_m: float = 0.0
+    maneuvers: tuple[Maneuver, ...] = ()
+
+    @property
+    def scripted(self) -> bool:
+        """A constant actor moved by our kinematics (it has manoeuvres or a lateral offset)."""
+        return self.behavior == "constant" and (bool(self.maneuvers) or self.lateral_offset_m != 0.0)
 
 
 @dataclass(frozen=True)
@@ -145,7 +159,10 @@ def is_valid_key(key: str) -> bool:
     if not rest:
         return head in ("name", "duration_s", "step_s")
     if head == "actors":
-        return rest.count(".") == 1 and rest.split(".")[1] in _ACTOR
+        parts = rest.split(".")
+        if len(parts) == 4 and parts[1] == "maneuvers":  # actors.CI.maneuvers.0.at_s
+            return parts[2].isdigit() and parts[3] in _MANEUVER
+        return len(parts) == 2 and parts[1] in _ACTOR and parts[1] != "maneuvers"
     schema = {"ego": _EGO, "traffic": _TRAFFIC, "planner": _PLANNER}.get(head)
     return schema is not None and rest in schema
 
@@ -164,13 +181,26 @@ def apply_overrides(raw: dict[str, Any], overrides: Mapping[str, Any], src: str)
             match = [a for a in raw.get("actors", []) if isinstance(a, dict) and a.get("id") == actor_id]
             if not match or not field:
                 raise InputError(f"{src}: {key}: no actor with id {actor_id!r}")
-            match[0][field] = value
+            _set_actor_field(src, key, match[0], field, value)
         else:
             raw.setdefault(head, {})
             if not isinstance(raw[head], dict):
                 raise InputError(f"{src}: {head}: expected a table")
             raw[head][rest] = value
     return raw
+
+
+def _set_actor_field(src: str, key: str, actor: dict[str, Any], field: str, value: Any) -> None:
+    """Sets ``field`` of a raw actor table; ``maneuvers.N.name`` reaches into its N-th manoeuvre."""
+    parts = field.split(".")
+    if len(parts) == 3 and parts[0] == "maneuvers" and parts[1].isdigit():
+        maneuvers = actor.get("maneuvers")
+        i = int(parts[1])
+        if not isinstance(maneuvers, list) or i >= len(maneuvers) or not isinstance(maneuvers[i], dict):
+            raise InputError(f"{src}: {key}: actor {actor.get('id')!r} has no manoeuvre {i}")
+        maneuvers[i][parts[2]] = value
+    else:
+        actor[field] = value
 
 
 def load_scenario(path: Path | str, overrides: Mapping[str, Any] | None = None) -> Scenario:
@@ -210,7 +240,8 @@ def parse_scenario(raw: dict[str, Any], path: Path) -> Scenario:
     _check_lane(src, "ego.lane", ego.lane, n_lanes)
     _positive(src, "ego.speed_kmh", ego.speed_kmh, allow_zero=True)
 
-    actors = tuple(_actor(src, i, a, n_lanes) for i, a in enumerate(top.get("actors", [])))
+    actors = tuple(_actor(src, i, a, net.road, top["duration_s"])
+                   for i, a in enumerate(top.get("actors", [])))
     _check_ids(src, actors)
 
     traffic = TrafficSpec(**_table(src, "traffic.", top.get("traffic", {}), _TRAFFIC))
@@ -243,7 +274,8 @@ def _check_lane(src: str, key: str, lane: int, n_lanes: int) -> None:
                          f"0..{n_lanes - 1})")
 
 
-def _actor(src: str, i: int, raw: Any, n_lanes: int) -> ActorSpec:
+def _actor(src: str, i: int, raw: Any, road: Any, duration_s: float) -> ActorSpec:
+    n_lanes = road.n_lanes
     where = f"actors[{i}]."
     a = _table(src, where, raw, _ACTOR)
     for key in ("id", "lane", "offset_m", "speed_kmh"):
@@ -264,8 +296,80 @@ def _actor(src: str, i: int, raw: Any, n_lanes: int) -> ActorSpec:
         _positive(src, where + key, value)
     if sizes["width_m"] > 3.75:
         raise InputError(f"{src}: {where}width_m: {sizes['width_m']} is wider than a lane")
+    offset = a.get("lateral_offset_m", 0.0)
+    if offset != 0.0 and behavior != "constant":
+        raise InputError(f"{src}: {where}lateral_offset_m: only a \"constant\" actor keeps a "
+                         "lateral offset (SUMO's drivers keep to their lane's centre)")
+    _check_on_road(src, f"{where}lateral_offset_m", a["lane"], offset, sizes["width_m"], road)
+    maneuvers = _maneuvers(src, where, a.get("maneuvers", []), road, duration_s)
+    for m in maneuvers:
+        if m.kind == LANE_CHANGE:
+            _check_on_road(src, f"{where}maneuvers: to_lane", m.to_lane, offset, sizes["width_m"],
+                           road)
+    _check_accel_signs(src, where, maneuvers, a["speed_kmh"])
     return ActorSpec(id=a["id"], lane=a["lane"], offset_m=a["offset_m"], speed_kmh=a["speed_kmh"],
-                     behavior=behavior, vtype=vtype, **sizes)
+                     behavior=behavior, vtype=vtype, lateral_offset_m=offset, maneuvers=maneuvers,
+                     **sizes)
+
+
+def _check_on_road(src: str, key: str, lane: int, offset_m: float, width_m: float,
+                   road: Any) -> None:
+    """The actor's footprint, ``offset_m`` off the centre of ``lane``, lies on the road."""
+    y = road.lane_centre_m(lane) + offset_m
+    if y - 0.5 * width_m < road.y_right_m - 1e-9 or y + 0.5 * width_m > road.y_left_m + 1e-9:
+        raise InputError(f"{src}: {key}: an actor {width_m} m wide {offset_m} m off the centre of "
+                         f"lane {lane} is off the road")
+
+
+def _maneuvers(src: str, where: str, raw: Any, road: Any, duration_s: float
+               ) -> tuple[Maneuver, ...]:
+    """The validated ``[[actors.maneuvers]]`` of one actor, in time order."""
+    if not isinstance(raw, list):
+        raise InputError(f"{src}: {where}maneuvers: expected an array of tables, got {raw!r}")
+    out: list[Maneuver] = []
+    for j, item in enumerate(raw):
+        key = f"{where}maneuvers[{j}]."
+        m = _table(src, key, item, _MANEUVER)
+        kind = m.get("kind")
+        if kind not in MANEUVER_KINDS:
+            raise InputError(f"{src}: {key}kind: {kind!r} is not one of {', '.join(MANEUVER_KINDS)}")
+        wanted = ("at_s", "kind") + _MANEUVER_KEYS[kind]
+        for name in wanted:
+            if name not in m:
+                raise InputError(f"{src}: {key}{name}: missing (a {kind} needs "
+                                 f"{', '.join(wanted)})")
+        extra = sorted(set(m) - set(wanted))
+        if extra:
+            raise InputError(f"{src}: {key}{extra[0]}: not a key of a {kind} manoeuvre "
+                             f"(its keys: {', '.join(wanted)})")
+        if not 0.0 <= m["at_s"] < duration_s:
+            raise InputError(f"{src}: {key}at_s: {m['at_s']} is outside the episode "
+                             f"[0, {duration_s})")
+        if out and m["at_s"] < out[-1].at_s:
+            raise InputError(f"{src}: {key}at_s: {m['at_s']} is before the previous manoeuvre's "
+                             f"{out[-1].at_s} (manoeuvres go in time order)")
+        if kind == LANE_CHANGE:
+            _check_lane(src, f"{key}to_lane", m["to_lane"], road.n_lanes)
+            _positive(src, f"{key}lateral_speed_mps", m["lateral_speed_mps"])
+        else:
+            _positive(src, f"{key}to_kmh", m["to_kmh"], allow_zero=True)
+        out.append(Maneuver(**m))
+    return tuple(out)
+
+
+def _check_accel_signs(src: str, where: str, maneuvers: tuple[Maneuver, ...],
+                       speed_kmh: tuple[float, float]) -> None:
+    """Each speed manoeuvre's acceleration has the sign of the change it asks for (for any draw
+    of the actor's speed range): positive to speed up, negative to slow down."""
+    for v0_kmh in speed_kmh:
+        for j, m in enumerate(maneuvers):
+            if m.kind != SPEED:
+                continue
+            v_at = speed_at(speed_pieces(v0_kmh / 3.6, maneuvers[:j]), m.at_s)
+            change = m.to_kmh / 3.6 - v_at
+            if abs(change) > 1e-9 and not change * m.accel_mps2 > 0.0:
+                raise InputError(f"{src}: {where}maneuvers[{j}].accel_mps2: {m.accel_mps2} has the "
+                                 f"wrong sign to go from {v_at * 3.6:.1f} to {m.to_kmh} km/h")
 
 
 def _check_ids(src: str, actors: tuple[ActorSpec, ...]) -> None:

@@ -156,6 +156,7 @@ class SumoBridge:
         self._type_info: dict[str, _TypeInfo] = {}
         self._mass_kg: dict[str, float] = {}  # per-vehicle overrides
         self._decel_mps2: dict[str, float] = {}
+        self._lengths: dict[str, float] = {}  # scripted actors' lengths, read once
         self._route_id = "r_" + config.edge_id
         self.n_lanes = 0
         self.road_length_m = 0.0
@@ -383,6 +384,57 @@ class SumoBridge:
         except _SUMO_ERRORS as e:
             raise SumoError(f"vehicle {veh_id!r}: {_one_line(e)}") from e
 
+    # ---- scripted actors --------------------------------------------------------------------
+    def move_actor(self, veh_id: str, x_m: float, y_m: float, yaw_rad: float,
+                   speed_mps: float) -> None:
+        """Puts a scripted (constant) actor's centre at (x_m, y_m) heading yaw_rad, applied by the
+        next :meth:`step` (moveToXY, keepRoute=2: exact lateral position, any lane) with speed
+        ``speed_mps`` (setSpeed: a constant actor has speedMode 0, so SUMO reports exactly this
+        speed after the step); SUMO's drivers see it like any vehicle."""
+        api = self._require()
+        length = self._actor_length(veh_id)
+        xf, yf = front_bumper(x_m, y_m, yaw_rad, 0.5 * length)
+        try:
+            api.vehicle.moveToXY(veh_id, "", -1, xf, yf, nav_angle_deg(yaw_rad), 2)
+            api.vehicle.setSpeed(veh_id, speed_mps)
+        except _SUMO_ERRORS as e:
+            raise SumoError(f"cannot move actor {veh_id!r}: {_one_line(e)}") from e
+
+    def _actor_length(self, veh_id: str) -> float:
+        length = self._lengths.get(veh_id)
+        if length is None:
+            try:
+                length = self._lengths[veh_id] = self._require().vehicle.getLength(veh_id)
+            except _SUMO_ERRORS as e:
+                raise SumoError(f"actor {veh_id!r}: {_one_line(e)}") from e
+        return length
+
+    def change_lane(self, veh_id: str, lane: int, lateral_speed_mps: float,
+                    duration_s: float) -> None:
+        """Asks a SUMO-driven actor to change to ``lane`` (and stay there for ``duration_s``) at
+        up to ``lateral_speed_mps`` (changeLane, setMaxSpeedLat; SL2015 keeps its safety rules)."""
+        api = self._require()
+        try:
+            api.vehicle.setMaxSpeedLat(veh_id, lateral_speed_mps)
+            api.vehicle.changeLane(veh_id, lane, duration_s)
+        except _SUMO_ERRORS as e:
+            raise SumoError(f"actor {veh_id!r} lane change: {_one_line(e)}") from e
+
+    def change_speed(self, veh_id: str, speed_mps: float, duration_s: float) -> None:
+        """Asks a SUMO-driven actor to go linearly to ``speed_mps`` within ``duration_s``
+        (slowDown, which also speeds up); call :meth:`hold_speed` when it is done."""
+        self._set_two(self._require().vehicle.slowDown, veh_id, speed_mps, duration_s)
+
+    def hold_speed(self, veh_id: str, speed_mps: float) -> None:
+        """A SUMO-driven actor keeps ``speed_mps`` from now on (setSpeed; still collision-free)."""
+        self._set(self._require().vehicle.setSpeed, veh_id, speed_mps)
+
+    def _set_two(self, setter: Any, veh_id: str, a: float, b: float) -> None:
+        try:
+            setter(veh_id, a, b)
+        except _SUMO_ERRORS as e:
+            raise SumoError(f"vehicle {veh_id!r}: {_one_line(e)}") from e
+
     # ---- the loop ---------------------------------------------------------------------------
     def push_ego(self, state: EgoState) -> None:
         """Puts the ego where our dynamics moved it, applied by the next :meth:`step`: front
@@ -535,6 +587,17 @@ class SumoBridge:
         except (ValueError, *_SUMO_ERRORS):
             return None
         return value if math.isfinite(value) and value >= 0.0 else None
+
+    def present_ids(self) -> list[str]:
+        """Every vehicle in the network now."""
+        return list(self._require().vehicle.getIDList())
+
+    def actor_speed_mps(self, veh_id: str) -> float:
+        """A vehicle's current speed."""
+        try:
+            return self._require().vehicle.getSpeed(veh_id)
+        except _SUMO_ERRORS as e:
+            raise SumoError(f"vehicle {veh_id!r}: {_one_line(e)}") from e
 
     def actor_present(self, veh_id: str) -> bool:
         """True while ``veh_id`` is in the network."""

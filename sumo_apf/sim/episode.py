@@ -23,6 +23,7 @@ from sumo_apf.sim.bridge import BridgeConfig, SumoBridge, SumoError
 from sumo_apf.sim.drivers import Decision, make_driver
 from sumo_apf.sim.network import load_network
 from sumo_apf.sim.perception import Perception
+from sumo_apf.sim.scripted_actors import ActorScript, ScriptedActor
 from sumo_apf.io.scenario import Scenario, resolve_actors
 from sumo_apf.sim.stopwatch import Stopwatch
 from sumo_apf.snapshot import Snapshot
@@ -136,7 +137,7 @@ def simulate(scenario: Scenario, seed: int, keep_tables: bool = True,
     config = BridgeConfig.from_params(params, dt, seed, gui=gui)
     try:
         with SumoBridge(config) as bridge:
-            ego = _setup(bridge, scenario, rng, road)
+            ego, script = _setup(bridge, scenario, rng, road)
             driver = make_driver(params, scenario.planner_kind, road, dt, watch)
             perception = Perception(params.perception, dt, rng)
             desired = scenario.ego.speed_mps
@@ -172,6 +173,8 @@ def simulate(scenario: Scenario, seed: int, keep_tables: bool = True,
                     break
                 if not road.y_right_m <= ego.y_m <= road.y_left_m:
                     raise EgoLeftRoad(f"ego left the road at t = {t:.2f} s (y = {ego.y_m:.2f} m)")
+                if script:
+                    script.before_step(bridge, t)
                 ego = driver.advance(ego, decision, bridge)
             ssm_ttc = bridge.ssm_min_ttc_s()
     except (SumoError, EgoLeftRoad) as err:
@@ -180,15 +183,17 @@ def simulate(scenario: Scenario, seed: int, keep_tables: bool = True,
                    time.perf_counter() - wall0, keep_tables)
 
 
-def _setup(bridge: SumoBridge, scenario: Scenario, rng: np.random.Generator, road) -> EgoState:
+def _setup(bridge: SumoBridge, scenario: Scenario, rng: np.random.Generator,
+           road) -> tuple[EgoState, ActorScript]:
     """Places the actors, the ego and the background traffic (all in the network at t = 0, where
     the scenario put them: ``start_m`` and the offsets are footprint centres) and returns the ego's
-    state (at its centre of gravity) at t = 0."""
+    state (at its centre of gravity) at t = 0 and the actors' manoeuvres."""
     spec = scenario.ego
     vp = scenario.params.vehicle
     half_ego = 0.5 * vp.length_m
     cg_x = spec.start_m - vp.centre_ahead_of_cg_m
     occupied = [(spec.start_m - half_ego, spec.start_m + half_ego)]
+    scripted, sumo_maneuvers = [], []
     for a in resolve_actors(scenario, rng):
         x = spec.start_m + a.offset_m
         bridge.add_vehicle(a.spec.id, a.spec.lane, x, a.speed_mps, a.spec.vtype,
@@ -198,6 +203,13 @@ def _setup(bridge: SumoBridge, scenario: Scenario, rng: np.random.Generator, roa
         if not bridge.actor_present(a.spec.id):
             raise SumoError(f"actor {a.spec.id!r} is not on the road at t = 0")
         occupied.append((x - 0.5 * a.spec.length_m, x + 0.5 * a.spec.length_m))
+        if a.spec.scripted:
+            scripted.append(ScriptedActor(a.spec.id, x, a.spec.lane, a.spec.lateral_offset_m,
+                                          a.speed_mps, a.spec.maneuvers))
+        elif a.spec.behavior == "sumo":
+            sumo_maneuvers += [(a.spec.id, m) for m in a.spec.maneuvers]
+    script = ActorScript(scripted, sumo_maneuvers, road.lane_centre_m, scenario.duration_s,
+                         scenario.step_s)
     driven_by_sumo = scenario.planner_kind == "sumo"
     bridge.add_ego(EGO_ID, spec.lane, cg_x, spec.speed_mps, driven_by_sumo)
     traffic = scenario.traffic
@@ -207,9 +219,9 @@ def _setup(bridge: SumoBridge, scenario: Scenario, rng: np.random.Generator, roa
                                       ego_x_m=spec.start_m, keep_clear_m=traffic.clear_m,
                                       occupied_m=occupied)
     if driven_by_sumo:
-        return bridge.ego_state_from_sumo()
+        return bridge.ego_state_from_sumo(), script
     return EgoState(x_m=cg_x, y_m=road.lane_centre_m(spec.lane), yaw_rad=0.0,
-                    vx_mps=spec.speed_mps)
+                    vx_mps=spec.speed_mps), script
 
 
 def _result(scenario: Scenario, seed: int, rec: _Recorder, error: str | None,
