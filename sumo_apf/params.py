@@ -185,6 +185,48 @@ class SimParams:
 
 
 @dataclass(frozen=True)
+class CarefulParams:
+    """The reference driver ``planner.kind = "careful_driver"`` (beyond the paper): the
+    "competent and careful human driver" of UN Regulation No. 157 (ALKS), Annex 4, Appendix 3,
+    and the choices where the regulation is silent (see planner/careful_driver.py)."""
+    perception_time_s: float = _p(0.4, "-", "s", "R157", 0.0, 5.0,
+                                  doc="risk perception time (UN R157 Annex 4 App. 3)")
+    reaction_time_s: float = _p(0.75, "-", "s", "R157", 0.0, 5.0,
+                                doc="reaction time, foot from accelerator to brake (UN R157 "
+                                    "Annex 4 App. 3)")
+    max_decel_g: float = _p(0.774, "-", "g", "R157", 0.0, 2.0, True,
+                            doc="maximum braking deceleration (UN R157 Annex 4 App. 3)")
+    brake_ramp_s: float = _p(0.6, "-", "s", "R157", 0.0, 5.0,
+                             doc="time to reach the maximum deceleration, i.e. jerk 0.774 g / "
+                                 "0.6 s = 12.65 m/s^3 (UN R157 Annex 4 App. 3)")
+    wander_zone_m: float = _p(0.375, "-", "m", "R157", 0.0, 2.0,
+                              doc="lateral wandering distance: a neighbour's lateral movement "
+                                  "towards the ego's lane beyond it is a cut-in (UN R157 "
+                                  "Annex 4 App. 3)")
+    coast_decel_mps2: float = _p(0.4, "-", "m/s^2", "-", 0.0, 5.0,
+                                 doc="deceleration with the foot off the accelerator during the "
+                                     "reaction time; chosen (as the EC JRC's reference code)")
+    comfort_decel_mps2: float = _p(3.0, "-", "m/s^2", "-", 0.0, 10.0, True,
+                                   doc="largest deceleration of ordinary following; a vehicle "
+                                       "ahead that needs more is a hazard; chosen")
+    comfort_accel_mps2: float = _p(1.5, "-", "m/s^2", "-", 0.0, 10.0, True,
+                                   doc="largest acceleration of ordinary following; chosen")
+    critical_ttc_s: float = _p(2.0, "-", "s", "-", 0.0, 20.0,
+                               doc="a perceived hazard with a TTC below this is braked for even "
+                                   "when comfortable deceleration would do; chosen (as the JRC's "
+                                   "reference code)")
+    gap_gain_1ps2: float = _p(0.25, "-", "1/s^2", "-", 0.0, 10.0,
+                              doc="following: acceleration per m of gap error; chosen")
+    speed_gain_1ps: float = _p(0.75, "-", "1/s", "-", 0.0, 10.0,
+                               doc="following: acceleration per m/s of speed difference; chosen")
+    standstill_gap_m: float = _p(2.0, "-", "m", "-", 0.0, 20.0,
+                                 doc="gap kept at standstill, added to speed x time gap; chosen")
+    drive_lag_s: float = _p(0.05, "tau", "s", "-", 0.0, 5.0, True,
+                            doc="drive lag of the ego under this driver: the regulation's braking "
+                                "profile is the build-up itself, so one control period; chosen")
+
+
+@dataclass(frozen=True)
 class Params:
     """All parameter groups; the group names are the first part of a dotted key."""
     safety: SafetyParams = field(default_factory=SafetyParams)
@@ -195,6 +237,7 @@ class Params:
     perception: PerceptionParams = field(default_factory=PerceptionParams)
     metrics: MetricsParams = field(default_factory=MetricsParams)
     sim: SimParams = field(default_factory=SimParams)
+    careful: CarefulParams = field(default_factory=CarefulParams)
 
 
 GROUPS: tuple[str, ...] = tuple(f.name for f in dataclasses.fields(Params))

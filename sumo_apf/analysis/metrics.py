@@ -29,11 +29,15 @@ EPISODE_METRICS: tuple[str, ...] = (
     "max_abs_steer_deg", "max_abs_yaw_deg", "max_abs_sideslip_deg", "max_abs_jerk_mps3",
     "lane_changes", "mean_speed_mps", "density_veh_per_km", "ssm_min_ttc_s")
 _RUN_COLUMNS: tuple[str, ...] = ("ego_length_m", "ego_width_m", "sim_time_s", "wall_time_s")
+#: the measures added after the run columns (impact, braking, lateral jerk, road edges)
+EXTRA_METRICS: tuple[str, ...] = (
+    "impact_speed_mps", "max_decel_mps2", "max_abs_lat_jerk_mps3", "min_edge_margin_m")
 #: the exact ordered columns of CONTRACT's metrics.csv (episodes.csv puts axis columns first)
 METRICS_COLUMNS: tuple[str, ...] = (
-    ("scenario", "planner", "seed", "status", "error") + EPISODE_METRICS + _RUN_COLUMNS)
+    ("scenario", "planner", "seed", "status", "error") + EPISODE_METRICS + _RUN_COLUMNS
+    + EXTRA_METRICS)
 #: the numeric columns a sweep summary aggregates
-METRIC_NAMES: tuple[str, ...] = EPISODE_METRICS + _RUN_COLUMNS
+METRIC_NAMES: tuple[str, ...] = EPISODE_METRICS + _RUN_COLUMNS + EXTRA_METRICS
 
 _ERROR_MAX_CHARS = 300
 
@@ -46,7 +50,10 @@ class EgoTrack:
     ``collided`` whether the footprint overlapped any; ``leader_gap_m`` / ``leader_speed_mps``
     come from :func:`leader` (nan without a leader); ``n_vehicles`` counts every vehicle in the
     network. ``ssm_min_ttc_s`` is SUMO's SSM device's minimum TTC, or None where it logged none.
-    Sequences are converted to numpy arrays."""
+    Optional per-step arrays (None: the measures built on them are empty): ``ax_mps2`` the
+    longitudinal acceleration, ``contact_speed_mps`` the relative speed to the vehicle the ego
+    touches (nan where it touches none), ``edge_margin_m`` the footprint's distance to the
+    nearer outer road edge (:func:`edge_margin_m`). Sequences are converted to numpy arrays."""
     time_s: np.ndarray
     x_m: np.ndarray
     y_m: np.ndarray
@@ -63,12 +70,15 @@ class EgoTrack:
     leader_speed_mps: np.ndarray
     n_vehicles: np.ndarray
     ssm_min_ttc_s: float | None = None
+    ax_mps2: np.ndarray | None = None
+    contact_speed_mps: np.ndarray | None = None
+    edge_margin_m: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         dtypes = {"lane_index": int, "collided": bool}
         lengths = set()
         for f in fields(self):
-            if f.name == "ssm_min_ttc_s":
+            if f.name == "ssm_min_ttc_s" or getattr(self, f.name) is None:
                 continue
             value = np.asarray(getattr(self, f.name), dtype=dtypes.get(f.name, float))
             if value.ndim != 1:
@@ -160,6 +170,37 @@ def lane_changes(lane_index) -> int:
     return int(np.count_nonzero(np.diff(np.asarray(lane_index))))
 
 
+def edge_margin_m(y_m, yaw_rad, length_m: float, width_m: float, y_right_m: float,
+                  y_left_m: float) -> np.ndarray:
+    """Per step, the distance from the footprint (centre Y ``y_m``, heading ``yaw_rad``) to the
+    nearer outer edge of the road [y_right_m, y_left_m]; negative by how far it crossed one."""
+    _, hy = half_extents(np.asarray(yaw_rad, dtype=float), length_m, width_m)
+    y = np.asarray(y_m, dtype=float)
+    return np.minimum(y_left_m - (y + hy), (y - hy) - y_right_m)
+
+
+def impact_speed_mps(collided, contact_speed_mps) -> float:
+    """The relative speed at the first step with contact; nan without a collision."""
+    hit = np.flatnonzero(np.asarray(collided, dtype=bool))
+    return float(np.asarray(contact_speed_mps, dtype=float)[hit[0]]) if hit.size else math.nan
+
+
+def max_decel_mps2(ax_mps2) -> float:
+    """The largest deceleration (-ax) over the steps; 0 when the ego never braked."""
+    ax = np.asarray(ax_mps2, dtype=float)
+    ax = ax[~np.isnan(ax)]
+    return float(max(0.0, -ax.min())) if ax.size else math.nan
+
+
+def max_abs_rate(values, time_s) -> float:
+    """max |d values / dt| by finite differences between steps (nan with fewer than 2 steps)."""
+    v = np.asarray(values, dtype=float)
+    t = np.asarray(time_s, dtype=float)
+    if v.size < 2:
+        return math.nan
+    return _max_abs(np.diff(v) / np.diff(t))
+
+
 def _max_abs(values: np.ndarray) -> float:
     """max |value| over the steps, ignoring nan (e.g. a jerk undefined at the first step)."""
     a = np.abs(values[~np.isnan(values)])
@@ -199,6 +240,18 @@ def episode_metrics(track: EgoTrack, dt_s: float, ttc_threshold_s: float, road_l
     }
 
 
+def extra_metrics(track: EgoTrack) -> dict[str, float]:
+    """The measures of :data:`EXTRA_METRICS` (nan where the track lacks their input)."""
+    def opt(array, fn, *args):
+        return math.nan if array is None else fn(array, *args)
+    return {
+        "impact_speed_mps": opt(track.contact_speed_mps, lambda c: impact_speed_mps(track.collided, c)),
+        "max_decel_mps2": opt(track.ax_mps2, max_decel_mps2),
+        "max_abs_lat_jerk_mps3": max_abs_rate(track.ay_mps2, track.time_s),
+        "min_edge_margin_m": opt(track.edge_margin_m, lambda e: float(np.min(e))),
+    }
+
+
 def episode_row(scenario: str, planner: str, seed: int, metrics: dict, ego_length_m: float,
                 ego_width_m: float, sim_time_s: float, wall_time_s: float) -> dict:
     """A metrics.csv row of a finished episode: status "collision" or "ok", no error."""
@@ -206,7 +259,8 @@ def episode_row(scenario: str, planner: str, seed: int, metrics: dict, ego_lengt
             "status": "collision" if metrics["collision"] else "ok", "error": None,
             **{k: metrics[k] for k in EPISODE_METRICS},
             "ego_length_m": ego_length_m, "ego_width_m": ego_width_m,
-            "sim_time_s": sim_time_s, "wall_time_s": wall_time_s}
+            "sim_time_s": sim_time_s, "wall_time_s": wall_time_s,
+            **{k: metrics.get(k) for k in EXTRA_METRICS}}
 
 
 def error_row(scenario: str, planner: str, seed: int, reason: str | BaseException) -> dict:

@@ -28,7 +28,7 @@ import itertools
 import sys
 import threading
 import tomllib
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -266,21 +266,47 @@ def _fresh_out_dir(out_dir: Path, resume: bool) -> None:
         (out_dir / "summary.csv").unlink(missing_ok=True)
 
 
-def _stream(pool: Executor, sweep: Sweep, todo: Sequence[tuple[tuple[tuple[str, ...], int],
-                                                               EpisodeTask]],
-            episodes_csv: Path, columns: Sequence[str], n_total: int) -> None:
-    """Run ``todo`` on ``pool``, appending each row to episodes.csv as it finishes."""
-    bar = tqdm(total=n_total, initial=n_total - len(todo), desc=sweep.name, unit="episode",
+def _stream(pool: Executor, name: str, keys: Sequence[str],
+            todo: Sequence[tuple[tuple[tuple[str, ...], int], Any]], episodes_csv: Path,
+            columns: Sequence[str], n_total: int, worker: Callable[[Any], dict[str, Any]]) -> None:
+    """Run ``todo`` on ``pool`` with ``worker``, appending each row to episodes.csv as it
+    finishes."""
+    bar = tqdm(total=n_total, initial=n_total - len(todo), desc=name, unit="episode",
                disable=not sys.stderr.isatty(), file=sys.stderr)
     with bar:
-        for i, outcome in pool.imap_unordered(run_task, [t for _, t in todo]):
+        for i, outcome in pool.imap_unordered(worker, [t for _, t in todo]):
             (cells, seed), task = todo[i]
             if isinstance(outcome, BaseException):
                 outcome = error_row(task.scenario_name, task.planner, seed, outcome)
-            row = {**dict(zip(sweep.axis_keys, cells)),
+            row = {**dict(zip(keys, cells)),
                    **{c: outcome.get(c, "") for c in METRICS_COLUMNS}, "seed": seed}
             report.append_row(episodes_csv, columns, row)
             bar.update(1)
+
+
+def run_pairs(name: str, keys: Sequence[str],
+              pairs: Sequence[tuple[tuple[tuple[str, ...], int], Any]], episodes_csv: Path,
+              spec: ExecutorSpec, resume: bool, prepare: Callable[[], None],
+              worker: Callable[[Any], dict[str, Any]] = run_task
+              ) -> tuple[list[Mapping[str, Any]], int]:
+    """Runs every ((key cells, seed), task) not yet in episodes.csv (all of them without
+    ``resume``) on the executor, streaming rows (see the module docstring); ``prepare()`` runs
+    once the executor is up (clearing an earlier run's outputs). Returns episodes.csv's rows,
+    rewritten in ``pairs`` order, and how many episodes ran now."""
+    columns = episode_columns(keys)
+    existing = _existing_rows(episodes_csv, columns) if resume else []
+    done = {_pair(r, keys) for r in existing}
+    todo = [(pair, task) for pair, task in pairs if pair not in done]
+    if todo:
+        with open_executor(spec, max_workers=len(todo)) as pool:
+            prepare()
+            _stream(pool, name, keys, todo, episodes_csv, columns, len(pairs), worker)
+    else:
+        prepare()
+    rows = _in_grid_order(report.read_rows(episodes_csv) if episodes_csv.is_file() else [],
+                          [pair for pair, _ in pairs], keys)
+    report.write_csv(episodes_csv, columns, rows)
+    return rows, len(todo)
 
 
 def episode_columns(axis_keys: Sequence[str]) -> list[str]:
@@ -296,21 +322,10 @@ def run_sweep(sweep_path: Path, out_dir: Path | None = None, executor: str | Non
     sweep = load_sweep(Path(sweep_path))
     spec = resolve_executor(sweep.executor, executor, workers, address)
     out_dir = Path(out_dir) if out_dir is not None else Path("results") / Path(sweep_path).stem
-    columns = episode_columns(sweep.axis_keys)
     episodes_csv = out_dir / "episodes.csv"
-    existing = _existing_rows(episodes_csv, columns) if resume else []
-    done = {_pair(r, sweep.axis_keys) for r in existing}
     pairs = tasks_of(sweep)
-    todo = [(pair, task) for pair, task in pairs if pair not in done]
-    if todo:
-        with open_executor(spec, max_workers=len(todo)) as pool:
-            _fresh_out_dir(out_dir, resume)
-            _stream(pool, sweep, todo, episodes_csv, columns, len(pairs))
-    else:
-        _fresh_out_dir(out_dir, resume)
-    rows = _in_grid_order(report.read_rows(episodes_csv) if episodes_csv.is_file() else [],
-                          [pair for pair, _ in pairs], sweep.axis_keys)
-    report.write_csv(episodes_csv, columns, rows)
+    rows, n_run = run_pairs(sweep.name, sweep.axis_keys, pairs, episodes_csv, spec, resume,
+                            lambda: _fresh_out_dir(out_dir, resume))
     points = [tuple(cell(v) for v in p) for p in sweep.points]
     summary_rows = summary.summarize(rows, sweep.axis_keys, points, METRIC_NAMES)
     summary_csv = out_dir / "summary.csv"
@@ -320,5 +335,5 @@ def run_sweep(sweep_path: Path, out_dir: Path | None = None, executor: str | Non
     grid = {pair for pair, _ in pairs}
     in_grid = [r for r in rows if _pair(r, sweep.axis_keys) in grid]
     return SweepResult(out_dir, episodes_csv, summary_csv, tuple(figures), len(in_grid),
-                       len(todo), len(pairs) - len(todo),
+                       n_run, len(pairs) - n_run,
                        sum(1 for r in in_grid if r["status"] == "error"))

@@ -26,7 +26,7 @@ from sumo_apf.sim.network import ACTOR_VTYPES, load_network, vtype_defaults
 from sumo_apf.sim.scripted_actors import (LANE_CHANGE, MANEUVER_KINDS, SPEED, Maneuver,
                                           speed_pieces, speed_at)
 
-PLANNERS = ("improved_apf", "classic_apf", "sumo")
+PLANNERS = ("improved_apf", "classic_apf", "sumo", "careful_driver")
 MAX_SEED: int = 2**31 - 1  # SUMO's --seed is a C int
 BEHAVIORS = ("constant", "sumo")
 

@@ -1,17 +1,22 @@
 """Who drives the ego: our stack (planner -> lateral MPC + fuzzy-PID -> bicycle model, the pose
-pushed into SUMO) or SUMO itself (the ``sumo`` baseline, Krauss + SL2015), behind one contract:
-``decide(snap) -> Decision`` then ``advance(ego, decision, bridge) -> next EgoState``."""
+pushed into SUMO), the reference driver (``careful_driver``: UN R157's careful human driver on
+the same bicycle model, the lateral MPC keeping its lane centre) or SUMO itself (the ``sumo``
+baseline, Krauss + SL2015), behind one contract: ``decide(snap) -> Decision`` then
+``advance(ego, decision, bridge) -> next EgoState``."""
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
+
+import numpy as np
 
 from sumo_apf.control.fuzzy_pid import FuzzyPid
 from sumo_apf.control.lateral_mpc import LateralMpc
-from sumo_apf.params import Params
+from sumo_apf.params import G_MPS2, Params
+from sumo_apf.planner.careful_driver import CarefulDriver
 from sumo_apf.planner.classic_apf import ClassicApfPlanner
 from sumo_apf.planner.improved_apf import ImprovedApfPlanner
-from sumo_apf.planner.plan import LC, LK
+from sumo_apf.planner.plan import LC, LK, Plan
 from sumo_apf.sim.bridge import SumoBridge
 from sumo_apf.sim.stopwatch import Stopwatch
 from sumo_apf.snapshot import Road, Snapshot
@@ -75,6 +80,43 @@ class StackDriver:
         return nxt
 
 
+class CarefulStackDriver(StackDriver):
+    """The reference driver (planner/careful_driver.py) decides the acceleration; the lateral MPC
+    tracks the home lane's centre; the bicycle model moves the ego. Its brakes reach the
+    regulation's 0.774 g (the vehicle's ``brake_max_mps2`` is raised to it where lower) with the
+    drive lag ``careful.drive_lag_s``."""
+
+    def __init__(self, params: Params, dt_s: float, watch: Stopwatch) -> None:
+        care = params.careful
+        vehicle = replace(params.vehicle, drive_lag_s=care.drive_lag_s,
+                          brake_max_mps2=max(params.vehicle.brake_max_mps2,
+                                             care.max_decel_g * G_MPS2))
+        self.driver = CarefulDriver(care, vehicle, dt_s)
+        self.mpc = LateralMpc(params, dt_s)
+        self.model = BicycleModel(vehicle)
+        self.dt_s = dt_s
+        self._n_p = params.mpc.n_p
+        self._watch = watch
+
+    def decide(self, snap: Snapshot) -> Decision:
+        """The careful driver's demand, the MPC's steering towards the home lane's centre."""
+        ego = snap.ego
+        long = self.driver.decide(snap)
+        self._watch.lap("planner")
+        k = np.arange(self._n_p + 1)
+        y_ref = snap.road.lane_centre_m(snap.home_lane)
+        plan = Plan(x_m=ego.x_m + ego.vx_mps * self.dt_s * k, y_m=np.full(k.size, y_ref),
+                    yaw_rad=np.zeros(k.size), target_speed_mps=long.target_speed_mps, mode=LK,
+                    target_lane=snap.home_lane)
+        steer, mpc_debug = self.mpc.update(ego, plan)
+        self._watch.lap("mpc")
+        ax, ay = self.model.accelerations(ego, steer)
+        return Decision(steer_rad=steer, ax_mps2=ax, ay_mps2=ay, ref_x_m=float(plan.x_m[1]),
+                        ref_y_m=y_ref, target_speed_mps=long.target_speed_mps, mode=LK,
+                        accel_demand_mps2=long.accel_mps2, mpc_status=mpc_debug.status,
+                        mpc_solve_ms=mpc_debug.solve_ms)
+
+
 class SumoDriver:
     """SUMO's own driver models drive the ego (the ``sumo`` baseline), recorded like ours."""
 
@@ -106,5 +148,7 @@ def make_driver(params: Params, planner_kind: str, road: Road, dt_s: float,
     """The driver for a scenario's ``planner.kind``."""
     if planner_kind == "sumo":
         return SumoDriver(params, road, watch)
+    if planner_kind == "careful_driver":
+        return CarefulStackDriver(params, dt_s, watch)
     return StackDriver(params, planner_kind, dt_s, watch)
 

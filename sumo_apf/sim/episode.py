@@ -54,7 +54,9 @@ class _Recorder:
         self.mode: list[str] = []
         self.mpc_status: list[str] = []
         self.safety = {"leader_speed_mps": np.full(n_steps, np.nan),
-                       "n_vehicles": np.full(n_steps, np.nan)}
+                       "n_vehicles": np.full(n_steps, np.nan),
+                       "contact_speed_mps": np.full(n_steps, np.nan),
+                       "edge_margin_m": np.full(n_steps, np.nan)}
         self.collided = np.zeros(n_steps, dtype=bool)
         self.keep_actors = keep_actors
         self.actors_radius_m = actors_radius_m
@@ -154,8 +156,17 @@ def simulate(scenario: Scenario, seed: int, keep_tables: bool = True,
                 ego_box = (ego.x_m + centre_ahead_m * c, ego.y_m + centre_ahead_m * s,
                            ego.yaw_rad, vp.length_m, vp.width_m)
                 others = (xs, ys, yaws, lens, wids)
-                min_gap = float(footprint.distance(ego_box, others).min()) if len(xs) else math.inf
+                gaps = footprint.distance(ego_box, others) if len(xs) else np.array([math.inf])
+                min_gap = float(gaps.min())
                 hit = min_gap == 0.0  # distance is 0 exactly where the footprints overlap
+                if hit:  # the relative speed to the (first) vehicle touched
+                    j = int(np.argmin(gaps))
+                    vx_e, vy_e = ego.earth_velocity
+                    rec.safety["contact_speed_mps"][k] = math.hypot(vx_e - seen.vx_mps[j],
+                                                                    vy_e - seen.vy_mps[j])
+                rec.safety["edge_margin_m"][k] = float(metrics.edge_margin_m(
+                    ego_box[1], ego_box[2], vp.length_m, vp.width_m, road.y_right_m,
+                    road.y_left_m))
                 lead_gap, lead_speed = metrics.leader(*ego_box, xs, ys, yaws, lens, wids, speeds)
                 rec.cols["min_gap_m"][k] = min_gap
                 rec.cols["leader_gap_m"][k] = lead_gap
@@ -244,9 +255,12 @@ def _result(scenario: Scenario, seed: int, rec: _Recorder, error: str | None,
             lane_index=traj["lane_index"], min_gap_m=traj["min_gap_m"],
             collided=rec.collided[:n], leader_gap_m=traj["leader_gap_m"],
             leader_speed_mps=rec.safety["leader_speed_mps"][:n],
-            n_vehicles=rec.safety["n_vehicles"][:n], ssm_min_ttc_s=ssm_ttc)
+            n_vehicles=rec.safety["n_vehicles"][:n], ssm_min_ttc_s=ssm_ttc,
+            ax_mps2=traj["ax_mps2"], contact_speed_mps=rec.safety["contact_speed_mps"][:n],
+            edge_margin_m=rec.safety["edge_margin_m"][:n])
         found = metrics.episode_metrics(track, dt, scenario.params.metrics.ttc_threshold_s,
                                         road_length_m, n_lanes)
+        found.update(metrics.extra_metrics(track))
         row = metrics.episode_row(scenario.name, scenario.planner_kind, seed, found, vp.length_m,
                                   vp.width_m, rec.n * dt, wall_s)
     if not keep_tables:
