@@ -1,4 +1,4 @@
-"""The ``sumo-apf`` command line (CONTRACT.md): scenario, sweep, bench, gui (and params).
+"""The ``sumo-apf`` command line (CONTRACT.md): scenario, sweep, catalogue, bench, gui (and params).
 
 Exit codes: 0 success (a collision is a result), 2 bad input (one line on stderr naming the file,
 the key and what is wrong; nothing written), 1 an internal error.
@@ -76,6 +76,26 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     return 0
 
 
+def _list(text: str | None) -> list[str] | None:
+    """A comma-separated option value as a list (None when absent)."""
+    if text is None:
+        return None
+    items = [t.strip() for t in text.split(",") if t.strip()]
+    if not items:
+        raise InputError(f"expected a comma-separated list, got {text!r}")
+    return items
+
+
+def _cmd_catalogue(args: argparse.Namespace) -> int:
+    from sumo_apf.batch.catalogue import run_catalogue
+
+    result = run_catalogue(args.out or Path("results") / "catalogue", _list(args.planners),
+                           _list(args.families), args.executor, args.workers, args.address,
+                           args.resume, args.quick)
+    print(result)
+    return 0
+
+
 def _cmd_bench(args: argparse.Namespace) -> int:
     from sumo_apf.batch.bench import run_bench
 
@@ -122,6 +142,19 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--address", help="a running Dask scheduler, e.g. tcp://host:8786")
     p.add_argument("--resume", action="store_true", help="run only the pairs not yet in episodes.csv")
     p.set_defaults(run=_cmd_sweep)
+
+    p = sub.add_parser("catalogue", help="run the built-in test catalogue (Euro NCAP AEB C2C, "
+                                         "UN R157) for several planners")
+    p.add_argument("--planners", help="comma-separated planner kinds (default: all four)")
+    p.add_argument("--families", help="comma-separated families (default: all)")
+    p.add_argument("--out", type=Path, help="output directory (default results/catalogue/)")
+    p.add_argument("--executor", choices=("local", "dask"), default="local",
+                   help="local process pool (default) or Dask")
+    p.add_argument("--workers", type=int, help="worker processes")
+    p.add_argument("--address", help="a running Dask scheduler, e.g. tcp://host:8786")
+    p.add_argument("--resume", action="store_true", help="run only the episodes not yet done")
+    p.add_argument("--quick", action="store_true", help="one case per family (for tests)")
+    p.set_defaults(run=_cmd_catalogue)
 
     p = sub.add_parser("bench", help="measure the cost figures of bench.csv")
     p.add_argument("--quick", action="store_true", help="a shorter run (about a minute)")

@@ -69,6 +69,18 @@ def lateral_profile(distance_m: float, peak_mps: float, t_s: float) -> tuple[flo
             sign * peak_mps * 0.5 * (1.0 - math.cos(phase)))
 
 
+def displacement_time_s(d_m: float, distance_m: float, peak_mps: float) -> float:
+    """When a raised-cosine move of ``distance_m`` at peak ``peak_mps`` has covered ``d_m``
+    (0 <= d_m <= distance_m; bisection to 1e-9 s)."""
+    if not 0.0 <= d_m <= distance_m:
+        raise ValueError(f"displacement {d_m} outside [0, {distance_m}]")
+    lo, hi = 0.0, 2.0 * distance_m / peak_mps
+    while hi - lo > 1e-9:
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if lateral_profile(distance_m, peak_mps, mid)[0] < d_m else (lo, mid)
+    return hi
+
+
 def speed_pieces(v0_mps: float, maneuvers: tuple[Maneuver, ...]) -> list[tuple[float, float, float]]:
     """The speed profile as pieces of constant acceleration (start time, start speed,
     acceleration), each lasting until the next one starts; the first starts at t = 0."""
