@@ -12,12 +12,12 @@ The driver, each control period:
    a = k_g (gap - desired gap) + k_v (v_lead - v), bounded by the comfortable acceleration and
    deceleration, and never faster than its desired speed.
 2. **Detects a hazard** as the regulation defines one, or where it is silent as chosen here:
-   - cut-in: a vehicle ahead outside its path that has moved towards the ego's lane by more than
-     the wandering distance from where it was first seen;
+   - cut-in: a vehicle ahead, first seen outside the ego's lane and not yet in its path, that
+     has moved towards the ego's lane by more than the wandering distance;
    - a vehicle ahead in its path that ordinary following cannot handle: the deceleration needed
      to stop closing on it before the standstill gap, (v - v_lead)^2 / (2 (gap - standstill)),
-     exceeds the comfortable deceleration (a stationary or slower car, a braking lead, a car
-     revealed by a cut-out).
+     or, while it brakes, to stop behind where it will stop, exceeds the comfortable
+     deceleration (a stationary or slower car, a braking lead, a car revealed by a cut-out).
 3. **Perceives** it for ``perception_time_s``, then **reacts** for ``reaction_time_s`` (foot off
    the accelerator: at most -``coast_decel_mps2``, while any following brake stays applied).
 4. **Brakes** when the hazard is still critical (the needed deceleration exceeds the comfortable
@@ -38,6 +38,7 @@ from sumo_apf.params import G_MPS2, CarefulParams, VehicleParams
 from sumo_apf.snapshot import Obstacle, Snapshot
 
 FOLLOW, PERCEIVE, REACT, BRAKE = "follow", "perceive", "react", "brake"
+_BRAKING_MPS2 = 0.5  # a neighbour slowing faster than this is braking (not speed noise)
 
 #: UN R157 para 5.2.3.3: minimum time gap (s) at the ALKS vehicle's present speed (km/h); the
 #: table's rows, linear in between, 1.0 s below its first row.
@@ -81,6 +82,8 @@ class CarefulDriver:
         self.hazard_id = ""
         self.hazard_at_s: float | None = None  # when the current hazard was detected
         self._first_y: dict[str, float] = {}
+        self._last_v: dict[str, float] = {}  # each neighbour's speed in the last period
+        self._decel_of: dict[str, float] = {}  # and its deceleration over that period
         self._last_accel = 0.0
 
     # ---- geometry ---------------------------------------------------------------------------
@@ -98,20 +101,28 @@ class CarefulDriver:
         return [o for o in snap.obstacles if self._gap_m(snap, o) > -0.5 * o.length_m]
 
     def _needed_decel_mps2(self, snap: Snapshot, o: Obstacle) -> float:
-        """(v - v_o)^2 / (2 (gap - standstill gap)) while closing, else 0; inf inside it."""
-        closing = snap.ego.vx_mps - o.vx_mps
-        if closing <= 0.0:
-            return 0.0
+        """The deceleration that stops the ego closing on ``o`` before the standstill gap:
+        (v - v_o)^2 / (2 room) while closing; if ``o`` brakes (at b_o, from its speed change
+        over the last period), at least v^2 / (2 (room + v_o^2 / (2 b_o))), stopping behind
+        where it will stop. 0 when neither applies, inf once inside the standstill gap."""
+        v = snap.ego.vx_mps
         room = self._gap_m(snap, o) - self.p.standstill_gap_m
-        return math.inf if room <= 0.0 else closing * closing / (2.0 * room)
+        closing = v - o.vx_mps
+        braking = self._decel_of.get(o.id, 0.0)
+        if room <= 0.0:
+            return math.inf if closing > 0.0 or braking > 0.0 else 0.0
+        need = closing * closing / (2.0 * room) if closing > 0.0 else 0.0
+        if braking > _BRAKING_MPS2:
+            stop_m = room + o.vx_mps * o.vx_mps / (2.0 * braking)
+            need = max(need, v * v / (2.0 * stop_m))
+        return need
 
     def _critical(self, snap: Snapshot, o: Obstacle) -> bool:
+        """Needs more than the comfortable deceleration, or closes with a TTC below the critical."""
+        if self._needed_decel_mps2(snap, o) > self.p.comfort_decel_mps2:
+            return True
         closing = snap.ego.vx_mps - o.vx_mps
-        if closing <= 0.0:
-            return False
-        ttc = max(self._gap_m(snap, o), 0.0) / closing
-        return self._needed_decel_mps2(snap, o) > self.p.comfort_decel_mps2 or \
-            ttc < self.p.critical_ttc_s
+        return closing > 0.0 and max(self._gap_m(snap, o), 0.0) / closing < self.p.critical_ttc_s
 
     # ---- the decision -----------------------------------------------------------------------
     def _follow(self, snap: Snapshot, lead: Obstacle | None) -> tuple[float, float]:
@@ -129,22 +140,28 @@ class CarefulDriver:
         return min(max(accel, -p.comfort_decel_mps2), p.comfort_accel_mps2), target
 
     def _detect(self, snap: Snapshot, ahead: list[Obstacle], lead: Obstacle | None) -> str:
-        """The id of a newly detected hazard, or "" (module docstring, step 2)."""
+        """The id of a newly detected hazard, or "" (module docstring, step 2): the lead first,
+        then a neighbour first seen outside the ego's lane that moved towards its centre."""
         centre = snap.road.lane_centre_m(snap.home_lane)
+        cut_in = ""
         for o in ahead:
             y0 = self._first_y.setdefault(o.id, o.y_m)
-            if self._in_path(snap, o):
+            outside = abs(y0 - centre) >= 0.5 * snap.road.lane_width_m
+            if cut_in or not outside or self._in_path(snap, o):
                 continue
-            towards = math.copysign(1.0, centre - y0)
-            if (o.y_m - y0) * towards > self.p.wander_zone_m:
-                return o.id
+            if (o.y_m - y0) * math.copysign(1.0, centre - y0) > self.p.wander_zone_m:
+                cut_in = o.id
         if lead is not None and self._needed_decel_mps2(snap, lead) > self.p.comfort_decel_mps2:
             return lead.id
-        return ""
+        return cut_in
 
     def decide(self, snap: Snapshot) -> CarefulDecision:
         """This period's longitudinal demand (module docstring)."""
         t = snap.time_s
+        for o in snap.obstacles:
+            if o.id in self._last_v:
+                self._decel_of[o.id] = (self._last_v[o.id] - o.vx_mps) / self.dt_s
+            self._last_v[o.id] = o.vx_mps
         ahead = self._ahead(snap)
         in_path = [o for o in ahead if self._in_path(snap, o)]
         lead = min(in_path, key=lambda o: self._gap_m(snap, o)) if in_path else None
