@@ -7,7 +7,8 @@ import pytest
 
 from sumo_apf.analysis.metrics import (EPISODE_METRICS, METRIC_NAMES, METRICS_COLUMNS, EgoTrack,
                               density_veh_per_km, drac_series, episode_metrics, episode_row,
-                              error_row, lane_changes, leader, tet, tit, ttc_series)
+                              error_row, lane_changes, leader, tet, tit, ttc_series,
+                              edge_margin_m, impact_speed_mps, max_abs_rate, max_decel_mps2)
 
 INF = math.inf
 EGO = (0.0, 0.0, 0.0, 4.5, 1.8)     # x, y, yaw, length, width; lane centre y = 0, width 3.75
@@ -24,7 +25,8 @@ def test_contract_columns():
         "tit_s2", "max_drac_mps2", "min_gap_m", "max_abs_ay_mps2", "max_abs_steer_deg",
         "max_abs_yaw_deg", "max_abs_sideslip_deg", "max_abs_jerk_mps3", "lane_changes",
         "mean_speed_mps", "density_veh_per_km", "ssm_min_ttc_s", "ego_length_m", "ego_width_m",
-        "sim_time_s", "wall_time_s")
+        "sim_time_s", "wall_time_s", "impact_speed_mps", "max_decel_mps2",
+        "max_abs_lat_jerk_mps3", "min_edge_margin_m")
     assert METRIC_NAMES == METRICS_COLUMNS[5:]
 
 
@@ -168,3 +170,19 @@ def test_rows():
     assert row["error"].startswith("Traceback (most recent call last): File x ValueError: boom")
     assert all(row[k] is None for k in METRIC_NAMES)
     assert error_row("s", "p", 0, KeyError("lane"))["error"] == "KeyError: 'lane'"
+
+
+def test_edge_margin_by_hand():
+    # road [-3.75, 3.75]; a 4.5 x 1.8 car: centred 3.75 - 0.9; across the road 3.75 - 2.25;
+    # at y = 3.5 it sticks out of the left edge by 0.65 m
+    got = edge_margin_m([0.0, 0.0, 3.5, -3.0], [0.0, math.pi / 2, 0.0, 0.0], 4.5, 1.8, -3.75, 3.75)
+    assert got == pytest.approx([2.85, 1.5, -0.65, -0.15])
+
+
+def test_impact_speed_decel_and_lateral_jerk_by_hand():
+    nan = math.nan
+    assert impact_speed_mps([0, 0, 1, 1], [nan, nan, 5.0, 3.0]) == 5.0   # the first contact
+    assert math.isnan(impact_speed_mps([0, 0], [nan, nan]))
+    assert max_decel_mps2([0.0, -2.0, -7.5, 1.0]) == 7.5
+    assert max_decel_mps2([0.0, 0.5]) == 0.0
+    assert max_abs_rate([0.0, 0.5, -0.5], [0.0, 0.1, 0.2]) == pytest.approx(10.0)

@@ -213,15 +213,22 @@ def load_family(path: Path | str) -> Family:
                 try:
                     parse_scenario(apply_overrides(scenario, dict(overrides), src), path)
                 except InputError as e:
-                    raise InputError(f"{where}: {e}") from None
+                    reason = str(e).removeprefix(f"{src}: ")
+                    raise InputError(f"{where}: {reason}") from None
                 out.append(case)
         return tuple(out)
 
     return Family(name, raw["what"], raw["source"], path, cases(grid), cases(quick))
 
 
+#: the built-in families in the order the catalogue runs and reports them; files added to
+#: sumo_apf/catalogue/ follow, by name
+FAMILY_ORDER = ("ccrs", "ccrm", "ccrb", "cut_in", "cut_out")
+
+
 def builtin_family_paths() -> dict[str, Path]:
     """The families shipped in the package (``sumo_apf/catalogue/*.toml``), by name."""
     root = resources.files("sumo_apf.catalogue")
-    return {Path(p.name).stem: Path(str(p)) for p in sorted(root.iterdir(), key=lambda p: p.name)
-            if p.name.endswith(".toml")}
+    found = {Path(p.name).stem: Path(str(p)) for p in root.iterdir() if p.name.endswith(".toml")}
+    rank = {name: i for i, name in enumerate(FAMILY_ORDER)}
+    return dict(sorted(found.items(), key=lambda kv: (rank.get(kv[0], len(rank)), kv[0])))

@@ -1,0 +1,102 @@
+"""Scripted actors in SUMO: constant actors are where our kinematics put them, SUMO's drivers
+react to them, and ``sumo`` actors carry out their manoeuvres with SUMO's own commands."""
+import textwrap
+
+import numpy as np
+import pytest
+
+from sumo_apf.io.scenario import load_scenario
+from sumo_apf.sim.episode import simulate
+from sumo_apf.sim.network import load_network
+
+SCENARIO = """
+name = "scripted"
+duration_s = 8.0
+step_s = 0.05
+[ego]
+lane = 1
+speed_kmh = 36.0
+start_m = 100.0
+[planner]
+kind = "sumo"
+[[actors]]
+id = "LEAD"
+lane = 0
+offset_m = 60.0
+speed_kmh = 72.0
+behavior = "constant"
+lateral_offset_m = 0.3
+[[actors.maneuvers]]
+at_s = 1.0
+kind = "speed"
+to_kmh = 0.0
+accel_mps2 = -6.0
+{follower}
+"""
+FOLLOWER = """
+[[actors]]
+id = "F"
+lane = 0
+offset_m = 30.0
+speed_kmh = 72.0
+behavior = "sumo"
+"""
+
+
+def run(tmp_path, text):
+    path = tmp_path / "s.toml"
+    path.write_text(textwrap.dedent(text))
+    result = simulate(load_scenario(path), seed=0)
+    return result, {k: np.asarray(v) for k, v in result.actors.items()}
+
+
+def rows(actors, vid):
+    keep = actors["id"] == vid
+    return {k: v[keep] for k, v in actors.items()}
+
+
+def test_constant_actor_follows_our_kinematics_in_sumo(tmp_path):
+    _, actors = run(tmp_path, SCENARIO.format(follower=""))
+    lead = rows(actors, "LEAD")
+    t = lead["time_s"].astype(float)
+    v0 = 20.0
+    stop_t = 1.0 + v0 / 6.0
+    s = np.where(t <= 1.0, v0 * t, np.where(t <= stop_t, v0 * t - 3.0 * (t - 1.0) ** 2,
+                                             v0 * stop_t - 3.0 * (stop_t - 1.0) ** 2))
+    x0 = 160.0
+    later = t > 0.0  # the pose pushed for t = 0 applies from the first step on
+    assert lead["x_m"].astype(float)[later] == pytest.approx(x0 + s[later], abs=1e-6)
+    speed = np.clip(np.where(t <= 1.0, v0, v0 - 6.0 * (t - 1.0)), 0.0, None)
+    assert lead["speed_mps"].astype(float)[later] == pytest.approx(speed[later], abs=1e-6)
+    y = load_network().road.lane_centre_m(0) + 0.3
+    assert lead["y_m"].astype(float)[later] == pytest.approx(y, abs=1e-6)
+
+
+def test_sumo_drivers_react_to_a_scripted_actor(tmp_path):
+    result, actors = run(tmp_path, SCENARIO.format(follower=FOLLOWER))
+    follower, lead = rows(actors, "F"), rows(actors, "LEAD")
+    assert result.row["status"] == "ok"
+    # the follower brakes behind the stopping car and stays behind it
+    assert float(follower["speed_mps"].astype(float)[-1]) < 1.0
+    gap = (lead["x_m"].astype(float)[-1] - 2.25) - (follower["x_m"].astype(float)[-1] + 2.25)
+    assert 0.0 < gap < 10.0
+
+
+def test_sumo_actor_manoeuvres_use_sumo_commands(tmp_path):
+    text = SCENARIO.format(follower="").replace('behavior = "constant"\nlateral_offset_m = 0.3',
+                                                'behavior = "sumo"')
+    text = text.replace("to_kmh = 0.0\naccel_mps2 = -6.0", "to_kmh = 36.0\naccel_mps2 = -2.0")
+    text += textwrap.dedent("""
+    [[actors.maneuvers]]
+    at_s = 6.0
+    kind = "lane_change"
+    to_lane = 1
+    lateral_speed_mps = 1.0
+    """)
+    _, actors = run(tmp_path, text)
+    lead = rows(actors, "LEAD")
+    t, v = lead["time_s"].astype(float), lead["speed_mps"].astype(float)
+    assert v[t <= 1.0].min() > 18.0                       # nothing before at_s
+    assert v[(t > 6.0) & (t < 7.0)] == pytest.approx(10.0, abs=0.3)   # 36 km/h, held
+    assert lead["lane_index"].astype(int)[-1] == 1        # changed lane after 6 s
+    assert lead["lane_index"].astype(int)[t < 6.0].max() == 0
