@@ -37,7 +37,7 @@ from sumo_apf.io.scenario import PLANNERS, apply_overrides, parse_scenario
 from sumo_apf.sim.episode import run_episode
 
 REFERENCE = "careful_driver"
-KEYS = ("family", "adjacent", "case", "planner")
+KEYS = ("family", "adjacent", "case", "planner.kind")  # episodes.csv key columns
 CATALOGUE_COLUMNS: tuple[str, ...] = (
     ("family", "case", "adjacent") + CASE_PARAMS + ("planner", "outcome", "preventable")
     + tuple(c for c in METRICS_COLUMNS if c != "planner"))

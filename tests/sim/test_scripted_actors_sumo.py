@@ -76,16 +76,21 @@ def test_sumo_drivers_react_to_a_scripted_actor(tmp_path):
     result, actors = run(tmp_path, SCENARIO.format(follower=FOLLOWER))
     follower, lead = rows(actors, "F"), rows(actors, "LEAD")
     assert result.row["status"] == "ok"
-    # the follower brakes behind the stopping car and stays behind it
-    assert float(follower["speed_mps"].astype(float)[-1]) < 1.0
-    gap = (lead["x_m"].astype(float)[-1] - 2.25) - (follower["x_m"].astype(float)[-1] + 2.25)
-    assert 0.0 < gap < 10.0
+    # the follower brakes to a stop behind the stopping car without touching it (later SUMO's
+    # lane-change model takes it round into the free lane)
+    speed = follower["speed_mps"].astype(float)
+    assert speed.min() < 0.5 < speed[follower["time_s"].astype(float) < 1.0].min()
+    same_lane = follower["lane_index"].astype(int) == 0
+    gap = (lead["x_m"].astype(float) - 2.25) - (follower["x_m"].astype(float) + 2.25)
+    assert gap[same_lane].min() > 0.0
+    assert gap[same_lane].min() < 10.0
 
 
 def test_sumo_actor_manoeuvres_use_sumo_commands(tmp_path):
     text = SCENARIO.format(follower="").replace('behavior = "constant"\nlateral_offset_m = 0.3',
                                                 'behavior = "sumo"')
     text = text.replace("to_kmh = 0.0\naccel_mps2 = -6.0", "to_kmh = 36.0\naccel_mps2 = -2.0")
+    text = text.replace("duration_s = 8.0", "duration_s = 12.0")
     text += textwrap.dedent("""
     [[actors.maneuvers]]
     at_s = 6.0
@@ -98,5 +103,8 @@ def test_sumo_actor_manoeuvres_use_sumo_commands(tmp_path):
     t, v = lead["time_s"].astype(float), lead["speed_mps"].astype(float)
     assert v[t <= 1.0].min() > 18.0                       # nothing before at_s
     assert v[(t > 6.0) & (t < 7.0)] == pytest.approx(10.0, abs=0.3)   # 36 km/h, held
-    assert lead["lane_index"].astype(int)[-1] == 1        # changed lane after 6 s
-    assert lead["lane_index"].astype(int)[t < 6.0].max() == 0
+    assert v[(t > 2.0) & (t < 5.0)] == pytest.approx(20.0 - 2.0 * (t[(t > 2.0) & (t < 5.0)] - 1.0),
+                                                     abs=0.3)              # at -2 m/s^2
+    lane, y = lead["lane_index"].astype(int), lead["y_m"].astype(float)
+    assert lane[-1] == 1 and lane[t < 6.0].max() == 0      # changed lane after 6 s
+    assert np.abs(np.diff(y) / np.diff(t)).max() <= 1.0 + 1e-6   # SUMO's maxSpeedLat
