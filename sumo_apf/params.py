@@ -174,6 +174,11 @@ class MetricsParams:
                                 doc="TET/TIT threshold (Minderhoud & Bovy 2001)")
     actors_radius_m: float = _p(200.0, "-", "m", "-", 0.0, 3000.0, True,
                                 doc="actors.csv keeps vehicles within this distance of the ego")
+    contact_resolution_m: float = _p(0.05, "-", "m", "-", 0.0, 1.0,
+                                     doc="contact between steps: both footprints sampled every "
+                                         "this much relative motion (a car passed through in one "
+                                         "step is a collision); 0: tested at the steps only; "
+                                         "beyond the paper")
 
 
 @dataclass(frozen=True)
@@ -269,7 +274,7 @@ def _coerce(key: str, f: dataclasses.Field, value: Any) -> Any:
 
 def parse_value(text: str) -> Any:
     """A ``--set`` value as TOML would read it: number, boolean or (unquoted) string."""
-    import tomllib
+    from sumo_apf.io.toml_compat import tomllib
     try:
         return tomllib.loads(f"v = {text}")["v"]
     except tomllib.TOMLDecodeError:

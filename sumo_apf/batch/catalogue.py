@@ -4,8 +4,9 @@ Families are data (``sumo_apf/catalogue/*.toml``, read by :mod:`sumo_apf.io.cata
 each is a grid of cases, each case run with the adjacent lane free and blocked, for every planner.
 One episode = (family, adjacent, case, planner), seed 0 (the catalogue's cases are deterministic:
 no background traffic, scripted actors). Episodes stream into ``DIR/episodes.csv`` exactly as a
-sweep's (:func:`sumo_apf.batch.sweep.run_pairs`: process pool or Dask, one appended row per
-finished episode, ``resume``, error rows); at the end we write
+sweep's (:func:`sumo_apf.batch.sweep.stream_episodes`: process pool or Dask, one appended row per
+finished episode, ``resume`` checked against ``fingerprint.json`` (the family files, the planners,
+``--quick``, parameter defaults, versions), error rows, per-episode timeouts); at the end we write
 
 - ``catalogue.csv``: one row per case and planner: family, case, adjacent, the case parameters
   (empty where a family has none), planner, ``outcome`` (avoided / collision / error),
@@ -28,10 +29,10 @@ from typing import Any, Mapping, Sequence
 
 from sumo_apf.analysis import catalogue_plots
 from sumo_apf.analysis.metrics import METRICS_COLUMNS, error_row
-from sumo_apf.batch.executors import ExecutorSpec
-from sumo_apf.batch.sweep import _EPISODE_LOCK, run_pairs
+from sumo_apf.batch.executors import DEFAULT_TIMEOUT_S, ExecutorSpec
+from sumo_apf.batch.sweep import _EPISODE_LOCK, stream_episodes
 from sumo_apf.errors import InputError
-from sumo_apf.io import report
+from sumo_apf.io import fingerprint, report
 from sumo_apf.io.catalogue_file import CASE_PARAMS, Case, Family, builtin_family_paths, load_family
 from sumo_apf.io.scenario import PLANNERS, apply_overrides, parse_scenario
 from sumo_apf.sim.episode import run_episode
@@ -44,6 +45,8 @@ CATALOGUE_COLUMNS: tuple[str, ...] = (
 SUMMARY_COLUMNS = ("family", "adjacent", "planner", "n", "avoided", "collisions",
                    "preventable_collisions", "impact_speed_mps_mean")
 _SEED = 0
+#: the files the catalogue writes besides its figures
+OUTPUT_NAMES = ("episodes.csv", "catalogue.csv", "catalogue_summary.csv", fingerprint.FILE_NAME)
 
 
 @dataclass(frozen=True)
@@ -55,6 +58,7 @@ class CaseTask:
     seed: int
     scenario_name: str
     planner: str
+    timeout_s: float | None = None
 
 
 @dataclass(frozen=True)
@@ -79,7 +83,7 @@ def run_case(task: CaseTask) -> dict[str, Any]:
         with _EPISODE_LOCK:
             scenario = parse_scenario(apply_overrides(task.scenario, dict(task.overrides),
                                                       str(task.path)), task.path)
-            return run_episode(scenario, task.seed, None, plots=False)
+            return run_episode(scenario, task.seed, None, plots=False, timeout_s=task.timeout_s)
     except Exception as e:  # an episode's failure is a result row; the catalogue goes on
         return error_row(task.scenario_name, task.planner, task.seed, e)
 
@@ -99,8 +103,8 @@ def load_families(names: Sequence[str] | None) -> list[Family]:
     return [load_family(paths[n]) for n in _names("--families", names, list(paths))]
 
 
-def _tasks(families: Sequence[Family], planners: Sequence[str], quick: bool
-           ) -> tuple[list[tuple[tuple[tuple[str, ...], int], CaseTask]], dict[tuple, Case]]:
+def _tasks(families: Sequence[Family], planners: Sequence[str], quick: bool,
+           timeout_s: float | None) -> tuple[list[tuple[tuple[tuple[str, ...], int], CaseTask]], dict[tuple, Case]]:
     pairs, cases = [], {}
     for fam in families:
         for case in fam.quick_cases if quick else fam.cases:
@@ -108,7 +112,7 @@ def _tasks(families: Sequence[Family], planners: Sequence[str], quick: bool
                 overrides = case.overrides + (("planner.kind", planner),)
                 cells = (case.family, case.adjacent, case.label, planner)
                 task = CaseTask(case.scenario, case.path, overrides, _SEED,
-                                str(case.scenario.get("name", case.family)), planner)
+                                str(case.scenario.get("name", case.family)), planner, timeout_s)
                 pairs.append(((cells, _SEED), task))
                 cases[cells[:3]] = case
     return pairs, cases
@@ -157,32 +161,28 @@ def summarize(rows: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
 def run_catalogue(out_dir: Path, planners: Sequence[str] | None = None,
                   families: Sequence[str] | None = None, executor: str = "local",
                   workers: int | None = None, address: str | None = None, resume: bool = False,
-                  quick: bool = False) -> CatalogueResult:
-    """Runs the catalogue (module docstring)."""
+                  quick: bool = False, timeout_s: float | None = None) -> CatalogueResult:
+    """Runs the catalogue (module docstring); outputs are staged and committed together, as a
+    sweep's."""
     chosen = _names("--planners", planners, PLANNERS)
     fams = load_families(families)
     if address is not None and executor == "local":
         executor = "dask"
-    spec = ExecutorSpec(executor, workers, address)
-    pairs, cases = _tasks(fams, chosen, quick)
+    spec = ExecutorSpec(executor, workers, address,
+                        timeout_s if timeout_s is not None else DEFAULT_TIMEOUT_S)
     out_dir = Path(out_dir)
-    episodes_csv = out_dir / "episodes.csv"
-
-    def prepare() -> None:
-        out_dir.mkdir(parents=True, exist_ok=True)
-        if not resume:
-            for name in ("episodes.csv", "catalogue.csv", "catalogue_summary.csv"):
-                (out_dir / name).unlink(missing_ok=True)
-
-    episodes, n_run = run_pairs("catalogue", KEYS, pairs, episodes_csv, spec, resume, prepare,
-                                worker=run_case)
+    report.check_out_dir(out_dir, "--out", OUTPUT_NAMES)
+    pairs, cases = _tasks(fams, chosen, quick, spec.timeout_s)
+    inputs = fingerprint.of_files([f.path for f in fams], {"planners": chosen, "quick": quick})
+    staging, episodes, n_run = stream_episodes("catalogue", KEYS, pairs, out_dir, spec, resume,
+                                               inputs, worker=run_case)
     grid = {cells for (cells, _), _ in pairs}
     episodes = [r for r in episodes if tuple(r[k] for k in KEYS) in grid]
     rows = catalogue_rows(episodes, cases)
-    catalogue_csv = report.write_csv(out_dir / "catalogue.csv", CATALOGUE_COLUMNS, rows)
-    summary_rows = summarize(rows)
-    summary_csv = report.write_csv(out_dir / "catalogue_summary.csv", SUMMARY_COLUMNS,
-                                   summary_rows)
-    figures = catalogue_plots.plot_catalogue(rows, out_dir)
-    return CatalogueResult(out_dir, catalogue_csv, summary_csv, tuple(figures), len(rows), n_run,
+    report.write_csv(staging / "catalogue.csv", CATALOGUE_COLUMNS, rows)
+    report.write_csv(staging / "catalogue_summary.csv", SUMMARY_COLUMNS, summarize(rows))
+    figures = [out_dir / f.name for f in catalogue_plots.plot_catalogue(rows, staging)]
+    report.commit_outputs(out_dir)
+    return CatalogueResult(out_dir, out_dir / "catalogue.csv", out_dir / "catalogue_summary.csv",
+                           tuple(figures), len(rows), n_run,
                            sum(r["outcome"] == "error" for r in rows))

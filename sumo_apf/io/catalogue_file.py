@@ -39,7 +39,7 @@ import copy
 import itertools
 import math
 import operator
-import tomllib
+from sumo_apf.io.toml_compat import tomllib
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path

@@ -65,7 +65,7 @@ def test_quick_catalogue_through_the_cli(tmp_path, capsys):
 @pytest.mark.parametrize("argv, fragment", [
     (["--planners", "careful"], "--planners: 'careful' is not one of"),
     (["--families", "ccrx"], "--families: 'ccrx' is not one of"),
-    (["--workers", "0"], "workers: expected an integer >= 1"),
+    (["--workers", "0"], "--workers: expected an integer >= 1"),
 ])
 def test_bad_catalogue_options_exit_2_and_write_nothing(tmp_path, capsys, argv, fragment):
     out = tmp_path / "cat"
