@@ -50,6 +50,18 @@ def of_sweep(sweep_path: Path, scenario_path: Path) -> dict[str, str]:
             "sweep": _digest(_toml(sweep_path)), "sumo": sumo_version(), "package": __version__}
 
 
+def of_files(paths: list[Path], options: Mapping[str, Any]) -> dict[str, str]:
+    """The fingerprint of a run defined by TOML files (the test catalogue's families, parsed:
+    layout does not count) and its options (informative, as a sweep file: may change)."""
+    from sumo_apf import __version__
+    from sumo_apf.params import describe
+
+    defaults = {row["key"]: row["default"] for row in describe()}
+    return {"scenario": _digest({p.name: _toml(p) for p in paths}),
+            "parameters": _digest(defaults), "sweep": _digest(dict(options)),
+            "sumo": sumo_version(), "package": __version__}
+
+
 def changed(old: Mapping[str, Any], new: Mapping[str, str]) -> list[str]:
     """The parts of MUST_MATCH in which ``old`` differs from ``new``."""
     return [part for part in MUST_MATCH if old.get(part) != new[part]]

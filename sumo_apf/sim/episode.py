@@ -24,6 +24,7 @@ from sumo_apf.sim.drivers import Decision, make_driver
 from sumo_apf.sim.gui_view import GuiView
 from sumo_apf.sim.network import load_network
 from sumo_apf.sim.perception import Perception
+from sumo_apf.sim.scripted_actors import ActorScript, ScriptedActor
 from sumo_apf.io.scenario import Scenario, resolve_actors
 from sumo_apf.sim.stopwatch import Stopwatch
 from sumo_apf.snapshot import Snapshot
@@ -66,7 +67,9 @@ class _Recorder:
                      if c not in report.TRAJECTORY_TEXT_COLUMNS}
         self.text: dict[str, list[str]] = {c: [] for c in report.TRAJECTORY_TEXT_COLUMNS}
         self.safety = {"leader_speed_mps": np.full(n_steps, np.nan),
-                       "n_vehicles": np.full(n_steps, np.nan)}
+                       "n_vehicles": np.full(n_steps, np.nan),
+                       "contact_speed_mps": np.full(n_steps, np.nan),
+                       "edge_margin_m": np.full(n_steps, np.nan)}
         self.collided = np.zeros(n_steps, dtype=bool)
         self.keep_actors = keep_actors
         self.actors_radius_m = actors_radius_m
@@ -167,7 +170,7 @@ def simulate(scenario: Scenario, seed: int, keep_tables: bool = True,
                                       gui_args=view.sumo_gui_args() if view else ())
     try:
         with SumoBridge(config) as bridge:
-            ego = _setup(bridge, scenario, rng, road)
+            ego, script = _setup(bridge, scenario, rng, road)
             driver = make_driver(params, scenario.planner_kind, road, dt, watch)
             perception = Perception(params.perception, dt, rng)
             desired = scenario.ego.speed_mps
@@ -186,13 +189,22 @@ def simulate(scenario: Scenario, seed: int, keep_tables: bool = True,
                 ego_box = (ego.x_m + centre_ahead_m * c, ego.y_m + centre_ahead_m * s,
                            ego.yaw_rad, vp.length_m, vp.width_m)
                 others = (xs, ys, yaws, lens, wids)
-                min_gap = float(footprint.distance(ego_box, others).min()) if len(xs) else math.inf
+                gaps = footprint.distance(ego_box, others) if len(xs) else np.array([math.inf])
+                min_gap = float(gaps.min())
                 hit = min_gap == 0.0  # distance is 0 exactly where the footprints overlap
                 ids = {o.id: i for i, o in enumerate(truth)}
                 if not hit and before is not None and resolution_m > 0.0 \
                         and _contact_since(before, ego_box, ids, others, resolution_m):
                     hit, min_gap = True, 0.0
                 before = (ego_box, ids, others)
+                if hit:  # the relative speed to the vehicle touched (the nearest)
+                    j = int(np.argmin(gaps))
+                    vx_e, vy_e = ego.earth_velocity
+                    rec.safety["contact_speed_mps"][k] = math.hypot(vx_e - seen.vx_mps[j],
+                                                                    vy_e - seen.vy_mps[j])
+                rec.safety["edge_margin_m"][k] = float(metrics.edge_margin_m(
+                    ego_box[1], ego_box[2], vp.length_m, vp.width_m, road.y_right_m,
+                    road.y_left_m))
                 lead_gap, lead_speed = metrics.leader(*ego_box, xs, ys, yaws, lens, wids, speeds)
                 rec.cols["min_gap_m"][k] = min_gap
                 rec.cols["leader_gap_m"][k] = lead_gap
@@ -217,6 +229,8 @@ def simulate(scenario: Scenario, seed: int, keep_tables: bool = True,
                 if timeout_s is not None and time.perf_counter() - wall0 > timeout_s:
                     raise EpisodeTimeout(f"wall-clock timeout: over {timeout_s:g} s at simulated "
                                          f"t = {t:.2f} s")
+                if script:
+                    script.before_step(bridge, t)
                 ego = driver.advance(ego, decision, bridge)
             ssm_ttc = bridge.ssm_min_ttc_s()
             if view:
@@ -249,15 +263,17 @@ def _reaches_road_end(ego_box: tuple, speed_mps: float, dt: float, road_length_m
     return front_x + max(speed_mps, 0.0) * dt + ROAD_END_MARGIN_M >= road_length_m
 
 
-def _setup(bridge: SumoBridge, scenario: Scenario, rng: np.random.Generator, road) -> EgoState:
+def _setup(bridge: SumoBridge, scenario: Scenario, rng: np.random.Generator,
+           road) -> tuple[EgoState, ActorScript]:
     """Places the actors, the ego and the background traffic (all in the network at t = 0, where
     the scenario put them: ``start_m`` and the offsets are footprint centres) and returns the ego's
-    state (at its centre of gravity) at t = 0."""
+    state (at its centre of gravity) at t = 0 and the actors' manoeuvres."""
     spec = scenario.ego
     vp = scenario.params.vehicle
     half_ego = 0.5 * vp.length_m
     cg_x = spec.start_m - vp.centre_ahead_of_cg_m
     occupied = [(spec.start_m - half_ego, spec.start_m + half_ego)]
+    scripted, sumo_maneuvers = [], []
     for a in resolve_actors(scenario, rng):
         x = spec.start_m + a.offset_m
         bridge.add_vehicle(a.spec.id, a.spec.lane, x, a.speed_mps, a.spec.vtype,
@@ -267,6 +283,13 @@ def _setup(bridge: SumoBridge, scenario: Scenario, rng: np.random.Generator, roa
         if not bridge.actor_present(a.spec.id):
             raise SumoError(f"actor {a.spec.id!r} is not on the road at t = 0")
         occupied.append((x - 0.5 * a.spec.length_m, x + 0.5 * a.spec.length_m))
+        if a.spec.scripted:
+            scripted.append(ScriptedActor(a.spec.id, x, a.spec.lane, a.spec.lateral_offset_m,
+                                          a.speed_mps, a.spec.maneuvers))
+        elif a.spec.behavior == "sumo":
+            sumo_maneuvers += [(a.spec.id, m) for m in a.spec.maneuvers]
+    script = ActorScript(scripted, sumo_maneuvers, road.lane_centre_m, scenario.duration_s,
+                         scenario.step_s)
     driven_by_sumo = scenario.planner_kind == "sumo"
     bridge.add_ego(EGO_ID, spec.lane, cg_x, spec.speed_mps, driven_by_sumo)
     traffic = scenario.traffic
@@ -276,9 +299,9 @@ def _setup(bridge: SumoBridge, scenario: Scenario, rng: np.random.Generator, roa
                                       ego_x_m=spec.start_m, keep_clear_m=traffic.clear_m,
                                       occupied_m=occupied)
     if driven_by_sumo:
-        return bridge.ego_state_from_sumo()
+        return bridge.ego_state_from_sumo(), script
     return EgoState(x_m=cg_x, y_m=road.lane_centre_m(spec.lane), yaw_rad=0.0,
-                    vx_mps=spec.speed_mps)
+                    vx_mps=spec.speed_mps), script
 
 
 def _result(scenario: Scenario, seed: int, rec: _Recorder, error: str | None,
@@ -301,9 +324,12 @@ def _result(scenario: Scenario, seed: int, rec: _Recorder, error: str | None,
             lane_index=traj["lane_index"], min_gap_m=traj["min_gap_m"],
             collided=rec.collided[:n], leader_gap_m=traj["leader_gap_m"],
             leader_speed_mps=rec.safety["leader_speed_mps"][:n],
-            n_vehicles=rec.safety["n_vehicles"][:n], ssm_min_ttc_s=ssm_ttc)
+            n_vehicles=rec.safety["n_vehicles"][:n], ssm_min_ttc_s=ssm_ttc,
+            ax_mps2=traj["ax_mps2"], contact_speed_mps=rec.safety["contact_speed_mps"][:n],
+            edge_margin_m=rec.safety["edge_margin_m"][:n])
         found = metrics.episode_metrics(track, dt, scenario.params.metrics.ttc_threshold_s,
                                         road_length_m, n_lanes)
+        found.update(metrics.extra_metrics(track))
         row = metrics.episode_row(scenario.name, scenario.planner_kind, seed, found, vp.length_m,
                                   vp.width_m, rec.n * dt, wall_s)
     if not keep_tables:
