@@ -19,6 +19,11 @@ triangles in plain floats (:class:`FuzzySurface`); :func:`compare_surrogate` mea
 each other. The triangles follow the surface's kinks: its pieces meet where two memberships are
 equal, i.e. on the diagonals of each square between neighbouring peaks (and on half-way lines,
 which are grid lines), so each grid cell is split along the diagonal that lies on a kink.
+The grid of the default rule base and ranges ships compiled (``sumo_apf/data/fuzzy_surface.npz``,
+keyed by a digest of everything it depends on: :func:`surface_key`), so a new process loads it in
+milliseconds instead of compiling it (~1 s); any other rule base, range or grid size is compiled
+at first use. :func:`ship_surface` rebuilds the shipped file; a test checks it against a fresh
+compilation and scikit-fuzzy.
 
 Choices where the paper is silent:
 - e_c is differentiated on the measurement, -(v_k - v_{k-1}) / dt: equal to de/dt while the
@@ -30,9 +35,11 @@ Choices where the paper is silent:
 from __future__ import annotations
 
 import functools
+import hashlib
 import time
 import warnings
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
@@ -46,6 +53,7 @@ OUTPUTS: tuple[str, ...] = ("dkp", "dki", "dkd")
 _UNIVERSE_POINTS = 241
 _SURFACE_POINTS = 241
 _CHUNK = 4096  # grid points per vectorised block while compiling
+SHIPPED_SURFACE = "fuzzy_surface.npz"  # package data: the compiled grid of the default parameters
 
 
 def _half_ranges(fuzzy: FuzzyPidParams) -> dict[str, float]:
@@ -154,6 +162,48 @@ def mamdani_surface(fuzzy: FuzzyPidParams, e: np.ndarray, ec: np.ndarray) -> np.
     return out.reshape(len(OUTPUTS), e.size, ec.size)
 
 
+def surface_key(fuzzy: FuzzyPidParams) -> str:
+    """A digest of what the compiled grid depends on: the terms, the rule tables, the five
+    half-ranges and the sample counts (the PID gains kp0, ki0, kd0 do not enter it)."""
+    ranges = sorted((k, float(v)) for k, v in _half_ranges(fuzzy).items())
+    text = repr((TERMS, sorted(RULE_TABLES.items()), ranges, _UNIVERSE_POINTS, _SURFACE_POINTS))
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
+def _surface_axes(fuzzy: FuzzyPidParams) -> tuple[np.ndarray, np.ndarray]:
+    """The grid's e and e_c samples."""
+    ranges = _half_ranges(fuzzy)
+    return (np.linspace(-ranges["e"], ranges["e"], _SURFACE_POINTS),
+            np.linspace(-ranges["ec"], ranges["ec"], _SURFACE_POINTS))
+
+
+def _shipped_grid(key: str) -> np.ndarray | None:
+    """The shipped grid (3, n, n) if it was compiled for ``key``, else None."""
+    from sumo_apf.data import data_file
+
+    try:
+        with np.load(data_file(SHIPPED_SURFACE)) as f:
+            return f["grid"] if str(f["key"]) == key else None
+    except (OSError, KeyError, ValueError):
+        return None
+
+
+def surface_grid(fuzzy: FuzzyPidParams) -> np.ndarray:
+    """The surface (3, n, n) on the grid of :func:`_surface_axes`: the shipped one where its key
+    matches, else compiled now (:func:`mamdani_surface`)."""
+    shipped = _shipped_grid(surface_key(fuzzy))
+    return shipped if shipped is not None else mamdani_surface(fuzzy, *_surface_axes(fuzzy))
+
+
+def ship_surface(fuzzy: FuzzyPidParams, path: Path) -> None:
+    """Compiles the surface of ``fuzzy`` and writes it with its key to ``path`` (to rebuild the
+    shipped file after a change of the default rule base or ranges:
+    ``ship_surface(build_params().fuzzy, <package>/data/fuzzy_surface.npz)``)."""
+    grid = mamdani_surface(fuzzy, *_surface_axes(fuzzy))
+    with open(path, "wb") as f:
+        np.savez_compressed(f, grid=grid, key=np.array(surface_key(fuzzy)))
+
+
 class FuzzySurface:
     """The compiled control surface: ``surface(e, ec) -> (dkp, dki, dkd)`` in plain floats."""
 
@@ -165,9 +215,7 @@ class FuzzySurface:
         self._e_scale = (n - 1) / (2.0 * self._e_max)
         self._ec_scale = (n - 1) / (2.0 * self._ec_max)
         self._cells_per_term = (n - 1) // 6
-        grid = mamdani_surface(fuzzy, np.linspace(-self._e_max, self._e_max, n),
-                               np.linspace(-self._ec_max, self._ec_max, n))
-        self._grids = tuple(g.ravel().tolist() for g in grid)   # index i * n + j
+        self._grids = tuple(g.ravel().tolist() for g in surface_grid(fuzzy))   # index i * n + j
 
     def __call__(self, e: float, ec: float) -> tuple[float, float, float]:
         """Piecewise-linear interpolation on the triangle of the cell that holds (e, ec)."""
@@ -206,7 +254,7 @@ class FuzzySurface:
 
 @functools.lru_cache(maxsize=8)
 def compile_surface(fuzzy: FuzzyPidParams) -> FuzzySurface:
-    """The surface of these fuzzy parameters, compiled once per process (~1 s)."""
+    """The surface of these fuzzy parameters, once per process (shipped, or compiled: ~1 s)."""
     return FuzzySurface(fuzzy)
 
 

@@ -5,7 +5,9 @@ import sys
 import numpy as np
 import pytest
 
+from sumo_apf.control import fuzzy_pid
 from sumo_apf.control.fuzzy_pid import (FuzzyPid, compare_surrogate, compile_surface,
+                                        mamdani_surface, ship_surface, surface_grid, surface_key,
                                         term_triangles)
 from sumo_apf.control.fuzzy_rules import DKD_RULES, DKI_RULES, DKP_RULES, RULE_TABLES, TERMS
 from sumo_apf.params import build_params
@@ -120,3 +122,42 @@ def test_integral_and_anti_windup():
         accel, debug = pid.update(10.0, 20.0)
     assert accel == params.vehicle.accel_max_mps2 and debug.saturated
     assert debug.integral_m == 0.0
+
+
+def test_shipped_surface_is_the_compiled_one_of_the_defaults():
+    """The packaged grid is keyed for the default parameters and equals a fresh compilation
+    exactly (rebuild it with ship_surface when the default rule base or ranges change); the
+    surface built on it agrees with scikit-fuzzy (test_surrogate_agrees_with_scikit_fuzzy)."""
+    fuzzy = build_params().fuzzy
+    shipped = fuzzy_pid._shipped_grid(surface_key(fuzzy))
+    assert shipped is not None, "sumo_apf/data/fuzzy_surface.npz is stale: run ship_surface"
+    fresh = mamdani_surface(fuzzy, *fuzzy_pid._surface_axes(fuzzy))
+    assert np.array_equal(shipped, fresh)
+
+
+def test_surface_key_follows_rules_and_ranges_not_gains(monkeypatch):
+    """Another range or rule table gives another key, so that grid is compiled, not the shipped
+    one taken: with Delta k_p's range halved its output halves (the centroid scales with the
+    universe) and the other two stay; the PID's base gains do not enter the surface."""
+    base = build_params().fuzzy
+    assert surface_key(build_params({"fuzzy.kp0": 2.0}).fuzzy) == surface_key(base)
+    other = build_params({"fuzzy.dkp_range": 0.5 * base.dkp_range}).fuzzy
+    assert surface_key(other) != surface_key(base)
+    assert fuzzy_pid._shipped_grid(surface_key(other)) is None
+    compiled, shipped = surface_grid(other), surface_grid(base)
+    assert np.allclose(compiled[0], 0.5 * shipped[0], rtol=0.0, atol=1e-12)
+    assert np.array_equal(compiled[1:], shipped[1:])
+    key = surface_key(base)
+    monkeypatch.setattr(fuzzy_pid, "RULE_TABLES",
+                        dict(RULE_TABLES, dkd=tuple(reversed(RULE_TABLES["dkd"]))))
+    assert surface_key(base) != key
+
+
+def test_ship_surface_writes_grid_and_key(tmp_path, monkeypatch):
+    """ship_surface's file is what surface_grid reads back for its parameters."""
+    fuzzy = build_params({"fuzzy.dkp_range": 0.5}).fuzzy
+    ship_surface(fuzzy, tmp_path / "s.npz")
+    monkeypatch.setattr("sumo_apf.data.data_file", lambda name: tmp_path / "s.npz")
+    grid = fuzzy_pid._shipped_grid(surface_key(fuzzy))
+    assert grid is not None and grid.shape == (3, 241, 241)
+    assert fuzzy_pid._shipped_grid(surface_key(build_params().fuzzy)) is None
