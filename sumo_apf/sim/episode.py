@@ -1,10 +1,10 @@
-"""One episode: the closed loop of DESIGN.md, from a Scenario and a seed to records and metrics.
+"""One episode: the closed loop, from a Scenario and a seed to records and metrics.
 
-Each step: sense (SUMO's context subscription -> Snapshot, through optional imperfect perception),
-check safety on the true states (our footprint test decides ``collision``), decide (planner +
-trackers, or SUMO for the baseline), record, advance (dynamics -> pose pushed to SUMO -> SUMO step).
-SUMO's drivers react to the ego with one step of lag: SUMO updates every driver from the previous
-step's positions.
+Each step, in this order and only here: sense (SUMO's context subscription, converted once),
+assess safety on the true states (our footprint test decides ``collision``), decide (planner +
+trackers through optional imperfect perception, or SUMO for the baseline), dynamics (our model
+moves the ego), push (its pose to SUMO), step (SUMO), record. SUMO's drivers react to the ego with
+one step of lag: SUMO updates every driver from the previous step's positions.
 """
 from __future__ import annotations
 
@@ -18,13 +18,14 @@ import numpy as np
 
 from sumo_apf.analysis import footprint, metrics
 from sumo_apf.io import report
-from sumo_apf.planner.obstacles import ObstacleArrays
-from sumo_apf.sim.bridge import BridgeConfig, SumoBridge, SumoError
+from sumo_apf.io.scenario import Scenario, resolve_actors
+from sumo_apf.sim.bridge import BridgeConfig, SumoBridge, SumoError, VehicleSpec
 from sumo_apf.sim.drivers import Decision, make_driver
 from sumo_apf.sim.network import load_network
 from sumo_apf.sim.perception import Perception
-from sumo_apf.io.scenario import Scenario, resolve_actors
+from sumo_apf.sim.sensing import VehicleRow, sense
 from sumo_apf.sim.stopwatch import Stopwatch
+from sumo_apf.sim.traffic import BackgroundTraffic, add_background_traffic
 from sumo_apf.snapshot import Snapshot
 from sumo_apf.vehicle.state import EgoState
 
@@ -81,7 +82,7 @@ class _Recorder:
         self.mpc_status.append(d.mpc_status)
         self.n += 1
 
-    def add_actors(self, t: float, ego: EgoState, vehicles: list[tuple]) -> None:
+    def add_actors(self, t: float, ego: EgoState, vehicles: tuple[VehicleRow, ...]) -> None:
         """actors.csv rows of the vehicles within the radius of the ego."""
         if not self.keep_actors:
             return
@@ -143,9 +144,10 @@ def simulate(scenario: Scenario, seed: int, keep_tables: bool = True,
             for k in range(scenario.n_steps):
                 t = k * dt
                 watch.start()
-                truth = bridge.obstacles()
+                sensed = sense(bridge)
+                ego = driver.observe(ego, sensed, bridge.time_s)
                 watch.lap("sense")
-                seen = ObstacleArrays.of(truth)
+                seen = sensed.arrays
                 xs, ys, yaws, lens, wids = (seen.x_m, seen.y_m, seen.yaw_rad, seen.length_m,
                                             seen.width_m)
                 speeds = np.hypot(seen.vx_mps, seen.vy_mps)
@@ -162,17 +164,25 @@ def simulate(scenario: Scenario, seed: int, keep_tables: bool = True,
                 rec.safety["n_vehicles"][k] = bridge.vehicle_count()
                 rec.collided[k] = hit
                 watch.lap("safety")
-                snap = Snapshot(time_s=t, ego=ego, obstacles=perception.perceive(truth), road=road,
-                                desired_speed_mps=desired, home_lane=scenario.ego.lane)
+                snap = Snapshot(time_s=t, ego=ego, obstacles=perception.perceive(sensed.obstacles),
+                                road=road, desired_speed_mps=desired, home_lane=scenario.ego.lane)
                 decision = driver.decide(snap)
+                off_road = not road.y_right_m <= ego.y_m <= road.y_left_m
+                if not (hit or off_road):
+                    nxt = driver.move(ego, decision)
+                    if nxt is not None:
+                        bridge.push_ego(nxt)
+                    bridge.step()
+                    watch.lap("sumo_step")
                 rec.add(t, ego, decision, road.lane_of(ego.y_m))
-                rec.add_actors(t, ego, bridge.vehicles() if keep_tables else [])
+                rec.add_actors(t, ego, sensed.vehicles if keep_tables else ())
                 watch.lap("record")
                 if hit:  # the episode ends; episode_row reports status "collision"
                     break
-                if not road.y_right_m <= ego.y_m <= road.y_left_m:
+                if off_road:
                     raise EgoLeftRoad(f"ego left the road at t = {t:.2f} s (y = {ego.y_m:.2f} m)")
-                ego = driver.advance(ego, decision, bridge)
+                if nxt is not None:  # else SUMO moved the ego: observed at the next step
+                    ego = nxt
             ssm_ttc = bridge.ssm_min_ttc_s()
     except (SumoError, EgoLeftRoad) as err:
         error = str(err)
@@ -183,7 +193,7 @@ def simulate(scenario: Scenario, seed: int, keep_tables: bool = True,
 def _setup(bridge: SumoBridge, scenario: Scenario, rng: np.random.Generator, road) -> EgoState:
     """Places the actors, the ego and the background traffic (all in the network at t = 0, where
     the scenario put them: ``start_m`` and the offsets are footprint centres) and returns the ego's
-    state (at its centre of gravity) at t = 0."""
+    state (at its centre of gravity) at t = 0 (the SUMO-driven ego's is observed from SUMO)."""
     spec = scenario.ego
     vp = scenario.params.vehicle
     half_ego = 0.5 * vp.length_m
@@ -191,23 +201,20 @@ def _setup(bridge: SumoBridge, scenario: Scenario, rng: np.random.Generator, roa
     occupied = [(spec.start_m - half_ego, spec.start_m + half_ego)]
     for a in resolve_actors(scenario, rng):
         x = spec.start_m + a.offset_m
-        bridge.add_vehicle(a.spec.id, a.spec.lane, x, a.speed_mps, a.spec.vtype,
-                           constant=a.spec.behavior == "constant", length_m=a.spec.length_m,
-                           width_m=a.spec.width_m, decel_mps2=a.spec.decel_mps2,
-                           mass_kg=a.spec.mass_kg)
+        bridge.add_vehicle(VehicleSpec(a.spec.id, a.spec.lane, x, a.speed_mps, a.spec.vtype,
+                                       constant=a.spec.behavior == "constant",
+                                       length_m=a.spec.length_m, width_m=a.spec.width_m,
+                                       decel_mps2=a.spec.decel_mps2, mass_kg=a.spec.mass_kg))
         if not bridge.actor_present(a.spec.id):
             raise SumoError(f"actor {a.spec.id!r} is not on the road at t = 0")
         occupied.append((x - 0.5 * a.spec.length_m, x + 0.5 * a.spec.length_m))
-    driven_by_sumo = scenario.planner_kind == "sumo"
-    bridge.add_ego(EGO_ID, spec.lane, cg_x, spec.speed_mps, driven_by_sumo)
+    bridge.add_ego(EGO_ID, spec.lane, cg_x, spec.speed_mps, scenario.planner_kind == "sumo")
     traffic = scenario.traffic
     if traffic.flow_vph_per_lane > 0:
-        bridge.add_background_traffic(traffic.flow_vph_per_lane, traffic.speed_kmh / 3.6,
-                                      traffic.speed_std_kmh / 3.6, rng, scenario.duration_s,
-                                      ego_x_m=spec.start_m, keep_clear_m=traffic.clear_m,
-                                      occupied_m=occupied)
-    if driven_by_sumo:
-        return bridge.ego_state_from_sumo()
+        add_background_traffic(bridge, BackgroundTraffic(
+            traffic.flow_vph_per_lane, traffic.speed_kmh / 3.6, traffic.speed_std_kmh / 3.6,
+            scenario.duration_s, ego_x_m=spec.start_m, keep_clear_m=traffic.clear_m,
+            occupied_m=tuple(occupied)), rng)
     return EgoState(x_m=cg_x, y_m=road.lane_centre_m(spec.lane), yaw_rad=0.0,
                     vx_mps=spec.speed_mps)
 

@@ -1,5 +1,5 @@
 """The SUMO bridge against real SUMO (libsumo): placement, constant actors, the pushed ego as SUMO
-sees it, the subscription read-out in our frames, background traffic, SSM, collisions, errors.
+sees it, the subscription read-out in our frames (sim/sensing.py), SSM, collisions, errors.
 libsumo is read directly here only to check what SUMO itself holds."""
 from __future__ import annotations
 
@@ -7,18 +7,25 @@ import math
 from pathlib import Path
 
 import libsumo
-import numpy as np
 import pytest
 
 from sumo_apf.sim.frames import front_bumper, nav_angle_deg
 from sumo_apf.params import build_params
-from sumo_apf.sim.bridge import BridgeConfig, SumoBridge, SumoError, krauss_safe_speed_mps
+from sumo_apf.sim.bridge import BridgeConfig, SumoBridge, SumoError, VehicleSpec
+from sumo_apf.sim.drivers import SumoDriver
+from sumo_apf.sim.sensing import sense
+from sumo_apf.sim.stopwatch import Stopwatch
 from sumo_apf.vehicle.state import EgoState
 
 STEP_S = 0.05
 PARAMS = build_params()
 CG_TO_FRONT_M = PARAMS.vehicle.a_m + PARAMS.vehicle.front_overhang_m  # 1.815 m
 LANE_Y_M = (-1.875, 1.875)
+
+
+def _observed(bridge: SumoBridge):
+    """The ego's state as the SUMO baseline's driver observes it now."""
+    return SumoDriver(PARAMS, None, Stopwatch()).observe(None, sense(bridge), bridge.time_s)
 
 
 def _config(**kwargs) -> BridgeConfig:
@@ -55,7 +62,7 @@ def test_config_from_params_uses_the_ego_geometry() -> None:
 def test_start_close_three_times_in_one_process() -> None:
     for cycle in range(3):
         with SumoBridge(_config()) as b:
-            b.add_vehicle(f"v{cycle}", 0, 100.0, 10.0, "car", constant=True)
+            b.add_vehicle(VehicleSpec(f"v{cycle}", 0, 100.0, 10.0, "car", constant=True))
             b.step()
             assert b.time_s == pytest.approx(STEP_S)
             assert b.actor_present(f"v{cycle}") and b.vehicle_count() == 1
@@ -89,7 +96,7 @@ def test_failed_start_is_a_one_line_error_and_sumo_starts_again(tmp_path: Path) 
 
 
 def test_vehicles_are_placed_now_exactly_where_asked(bridge: SumoBridge) -> None:
-    bridge.add_vehicle("a", 1, 300.0, 15.0, "car", constant=False, length_m=6.0)
+    bridge.add_vehicle(VehicleSpec("a", 1, 300.0, 15.0, "car", constant=False, length_m=6.0))
     assert bridge.actor_present("a")  # in the network before the first step
     assert libsumo.vehicle.getPosition("a") == pytest.approx((303.0, LANE_Y_M[1]))  # front bumper
     assert libsumo.vehicle.getSpeed("a") == pytest.approx(15.0)
@@ -104,22 +111,22 @@ def test_vehicles_are_placed_now_exactly_where_asked(bridge: SumoBridge) -> None
 ])
 def test_impossible_vehicles_are_rejected(bridge: SumoBridge, veh: dict) -> None:
     with pytest.raises(SumoError) as err:
-        bridge.add_vehicle(**veh)
+        bridge.add_vehicle(VehicleSpec(**veh))
     assert "\n" not in str(err.value) and "'x'" in str(err.value)
 
 
 def test_duplicate_vehicle_is_rejected(bridge: SumoBridge) -> None:
-    bridge.add_vehicle("a", 0, 100.0, 10.0, "car", constant=True)
+    bridge.add_vehicle(VehicleSpec("a", 0, 100.0, 10.0, "car", constant=True))
     with pytest.raises(SumoError, match="'a' rejected"):
-        bridge.add_vehicle("a", 1, 200.0, 10.0, "car", constant=True)
+        bridge.add_vehicle(VehicleSpec("a", 1, 200.0, 10.0, "car", constant=True))
 
 
 @pytest.mark.parametrize("constant", [True, False])
 def test_constant_actor_holds_speed_and_lane_exactly(bridge: SumoBridge, constant: bool) -> None:
     """36 m/s in the left lane (above the 33.3 m/s limit), closing on a 10 m/s car 300 m ahead:
     a SUMO driver brakes or moves right; a constant actor does neither, for 10 s."""
-    bridge.add_vehicle("c", 1, 200.0, 36.0, "car", constant=constant)
-    bridge.add_vehicle("slow", 1, 500.0, 10.0, "car", constant=True)
+    bridge.add_vehicle(VehicleSpec("c", 1, 200.0, 36.0, "car", constant=constant))
+    bridge.add_vehicle(VehicleSpec("slow", 1, 500.0, 10.0, "car", constant=True))
     speeds, ys, lanes = [], [], []
     for _ in range(200):
         bridge.step()
@@ -136,11 +143,11 @@ def test_constant_actor_holds_speed_and_lane_exactly(bridge: SumoBridge, constan
 
 def test_obstacles_are_centres_in_math_frame(bridge: SumoBridge) -> None:
     bridge.add_ego("ego", 0, 100.0, 20.0, driven_by_sumo=False)
-    bridge.add_vehicle("v", 1, 150.0, 12.0, "car", constant=True, length_m=6.0, width_m=2.2,
-                       decel_mps2=4.0, mass_kg=2000.0)
-    bridge.add_vehicle("t", 0, 180.0, 12.0, "truck", constant=True)
-    bridge.add_vehicle("far", 0, 400.0, 12.0, "car", constant=True)  # beyond 200 m
-    obs = {o.id: o for o in bridge.obstacles()}
+    bridge.add_vehicle(VehicleSpec("v", 1, 150.0, 12.0, "car", constant=True, length_m=6.0, width_m=2.2,
+                       decel_mps2=4.0, mass_kg=2000.0))
+    bridge.add_vehicle(VehicleSpec("t", 0, 180.0, 12.0, "truck", constant=True))
+    bridge.add_vehicle(VehicleSpec("far", 0, 400.0, 12.0, "car", constant=True))  # beyond 200 m
+    obs = {o.id: o for o in sense(bridge).obstacles}
     assert set(obs) == {"v", "t"}  # the ego is not an obstacle
     v = obs["v"]
     assert (v.x_m, v.y_m, v.yaw_rad, v.vx_mps, v.vy_mps) == pytest.approx((150.0, 1.875, 0.0, 12.0, 0.0))
@@ -148,10 +155,10 @@ def test_obstacles_are_centres_in_math_frame(bridge: SumoBridge) -> None:
     t = obs["t"]
     assert (t.x_m, t.y_m, t.length_m, t.mass_kg) == pytest.approx((180.0, -1.875, 12.0, 12000.0))
     _drive_ego(bridge, 100.0, 20.0, 0.0, 1)
-    v = {o.id: o for o in bridge.obstacles()}["v"]
+    v = {o.id: o for o in sense(bridge).obstacles}["v"]
     assert v.x_m == pytest.approx(150.0 + 12.0 * STEP_S)
     assert libsumo.vehicle.getPosition("v")[0] == pytest.approx(v.x_m + 3.0)  # SUMO: front bumper
-    rows = {r.id: r for r in bridge.vehicles()}
+    rows = {r.id: r for r in sense(bridge).vehicles}
     assert set(rows) == {"v", "t"}
     assert (rows["v"].x_m, rows["v"].lane_index, rows["t"].lane_index) == (v.x_m, 1, 0)
 
@@ -172,7 +179,7 @@ def test_pushed_ego_is_where_we_put_it(bridge: SumoBridge, y_m: float, yaw_rad: 
     assert libsumo.vehicle.getAngle("ego") == pytest.approx(nav_angle_deg(yaw_rad), abs=1e-6)
     assert libsumo.vehicle.getSpeed("ego") == pytest.approx(speed_mps)
     assert libsumo.vehicle.getLaneIndex("ego") == lane
-    back = bridge.ego_state_from_sumo()
+    back = _observed(bridge)
     assert (back.x_m, back.y_m, back.yaw_rad) == pytest.approx((500.0, y_m, yaw_rad), abs=1e-6)
 
 
@@ -180,12 +187,12 @@ def test_sumo_follower_brakes_for_the_pushed_ego_and_never_hits_it(bridge: SumoB
     """The ego brakes from 20 m/s to a stop at 4 m/s^2, a SUMO driver 30 m behind: it brakes,
     passes on the left (math yaw and vy positive while it moves left), and never touches the ego."""
     bridge.add_ego("ego", 0, 200.0, 20.0, driven_by_sumo=False)
-    bridge.add_vehicle("f", 0, 170.0, 20.0, "car", constant=False)
+    bridge.add_vehicle(VehicleSpec("f", 0, 170.0, 20.0, "car", constant=False))
     seen = {"min_speed": 20.0, "left": 0}
 
     def check(b: SumoBridge, x: float, v: float) -> None:
         assert b.collisions() == []
-        f = {o.id: o for o in b.obstacles()}["f"]
+        f = {o.id: o for o in sense(b).obstacles}["f"]
         seen["min_speed"] = min(seen["min_speed"], math.hypot(f.vx_mps, f.vy_mps))
         if abs(f.y_m - LANE_Y_M[0]) < 0.5 * (f.width_m + 1.8):  # side by side: no overlap
             assert f.x_m + 0.5 * f.length_m < x - (4.5 - CG_TO_FRONT_M) or f.x_m > x + 4.5
@@ -195,12 +202,12 @@ def test_sumo_follower_brakes_for_the_pushed_ego_and_never_hits_it(bridge: SumoB
 
     _drive_ego(bridge, 200.0, 20.0, -4.0, 300, check)
     assert seen["min_speed"] < 10.0
-    assert seen["left"] > 0 and {o.id: o for o in bridge.obstacles()}["f"].x_m > 260.0
+    assert seen["left"] > 0 and {o.id: o for o in sense(bridge).obstacles}["f"].x_m > 260.0
 
 
 def test_collisions_are_reported(bridge: SumoBridge) -> None:
     bridge.add_ego("ego", 0, 100.0, 20.0, driven_by_sumo=False)
-    bridge.add_vehicle("ob", 0, 110.0, 0.0, "car", constant=True)
+    bridge.add_vehicle(VehicleSpec("ob", 0, 110.0, 0.0, "car", constant=True))
     hits: list[tuple[str, str]] = []
     _drive_ego(bridge, 100.0, 20.0, 0.0, 20, lambda b, x, v: hits.extend(b.collisions()))
     assert hits and set(hits[0]) == {"ego", "ob"}
@@ -212,12 +219,12 @@ def test_ssm_ttc_of_an_approach_to_a_slower_constant_actor(bridge: SumoBridge, v
     """Centres 50 m apart, closing at 10 m/s: TTC = bumper-to-bumper gap / 10 m/s; at 40 m/s too
     (an ego clipped to the 33.3 m/s limit would close at 3.3 m/s)."""
     bridge.add_ego("ego", 0, 100.0, v_ego_mps, driven_by_sumo=False)
-    bridge.add_vehicle("ob", 0, 150.0, v_ob_mps, "car", constant=True)
+    bridge.add_vehicle(VehicleSpec("ob", 0, 150.0, v_ob_mps, "car", constant=True))
     assert bridge.ssm_min_ttc_s() is None
     x = 100.0
     for t_s in (0.5, 2.0):  # TTC 4.09 s (above SSM's default 3 s threshold), then 2.59 s
         x, _ = _drive_ego(bridge, x, v_ego_mps, 0.0, round((t_s - bridge.time_s) / STEP_S))
-        ob = {o.id: o for o in bridge.obstacles()}["ob"]
+        ob = {o.id: o for o in sense(bridge).obstacles}["ob"]
         gap_m = (ob.x_m - 0.5 * ob.length_m) - (x + CG_TO_FRONT_M)
         assert gap_m == pytest.approx(45.5 - t_s * 10.0 - (CG_TO_FRONT_M - 2.25))
         assert bridge.ssm_min_ttc_s() == pytest.approx(gap_m / 10.0, abs=0.01)  # SSM rounds to 0.01 s
@@ -228,71 +235,24 @@ def test_sumo_driven_ego_cruises_at_its_speed() -> None:
         b.add_ego("ego", 0, 100.0, 25.0, driven_by_sumo=True)
         for _ in range(40):
             b.step()
-        s = b.ego_state_from_sumo()
+        s = _observed(b)
         assert (s.x_m, s.y_m, s.yaw_rad, s.vx_mps) == pytest.approx((150.0, -1.875, 0.0, 25.0), abs=0.3)
         xf, _ = libsumo.vehicle.getPosition("ego")
         assert xf - s.x_m == pytest.approx(CG_TO_FRONT_M)
-        assert b.vehicles() == []
-
-
-def test_krauss_safe_speed_is_the_leaders_speed_at_the_steady_gap() -> None:
-    # v_safe(g = v tau, v_l = v) = -b tau + sqrt((b tau)^2 + v^2 + 2 b v tau) = v
-    assert krauss_safe_speed_mps(30.0, 30.0, 4.5, 1.0) == pytest.approx(30.0)
-    assert krauss_safe_speed_mps(0.0, 0.0, 4.5, 1.0) == 0.0
-
-
-def _background(flow: float, seed: int, duration_s: float = 0.0, steps: int = 0):
-    with SumoBridge(_config()) as b:
-        b.add_ego("ego", 0, 1000.0, 30.0, driven_by_sumo=True)
-        n = b.add_background_traffic(flow, 33.3, 3.0, np.random.default_rng(seed), duration_s,
-                                     ego_x_m=1000.0, keep_clear_m=100.0, occupied_m=[(1995.0, 2005.0)])
-        rows = sorted(b.vehicles())
-        placed = sorted((i, libsumo.vehicle.getPosition(i)[0]) for i in libsumo.vehicle.getIDList())
-        for _ in range(steps):
-            b.step()
-        ids = libsumo.vehicle.getIDList()
-        return n, b.vehicle_count() - 1, rows, placed, sum(i.startswith("bg") for i in ids)
-
-
-def test_background_prefill_density_is_flow_over_speed() -> None:
-    counts = {}
-    for flow in (400.0, 1600.0):
-        _, counts[flow], _, placed, _ = _background(flow, seed=3)
-        for vid, x_front in placed:  # nothing within 100 m of the ego or the occupied interval
-            if vid != "ego":
-                assert not (900.0 < x_front and x_front - 4.5 < 1100.0)
-                assert not (1895.0 < x_front and x_front - 4.5 < 2105.0)
-        # road minus the two clear zones, each one car length wider (no body may overlap them)
-        free_km_per_lane = 3.0 - (0.2 + 0.0045) - (0.21 + 0.0045)
-        expected = flow / (33.3 * 3.6) * 2 * free_km_per_lane  # density k = q / v, two lanes
-        assert counts[flow] == pytest.approx(expected, rel=0.3)
-    assert counts[1600.0] > 3.0 * counts[400.0]
-
-
-def test_background_is_reproducible_from_the_seed() -> None:
-    a, b, c = _background(1200.0, 5), _background(1200.0, 5), _background(1200.0, 6)
-    assert a[3] == b[3] and a[2] == b[2]
-    assert a[3] != c[3]
-
-
-def test_background_inflow_enters_at_the_flow_rate() -> None:
-    n, _, _, placed, entered = _background(1200.0, 4, duration_s=30.0, steps=600)
-    inflow = n - (len(placed) - 1)
-    assert inflow == pytest.approx(2 * 1200.0 * 30.0 / 3600.0, rel=0.4)  # 20 requested
-    assert entered == pytest.approx(inflow, abs=2)  # SUMO found room for (nearly) all
+        assert sense(b).vehicles == ()
 
 
 def test_a_new_simulation_sees_none_of_the_previous_one() -> None:
     """libsumo keeps subscription results across simulations of one process until a step: the
     read-out at t = 0 must come from the new simulation only (ids and positions)."""
     with SumoBridge(_config()) as b:
-        b.add_vehicle("old", 1, 120.0, 10.0, "car", constant=True)
+        b.add_vehicle(VehicleSpec("old", 1, 120.0, 10.0, "car", constant=True))
         b.add_ego("ego", 0, 100.0, 20.0, driven_by_sumo=False)
         _drive_ego(b, 100.0, 20.0, 0.0, 5)
     with SumoBridge(_config()) as b:
-        b.add_vehicle("new", 0, 150.0, 10.0, "car", constant=True)
+        b.add_vehicle(VehicleSpec("new", 0, 150.0, 10.0, "car", constant=True))
         b.add_ego("ego", 0, 100.0, 20.0, driven_by_sumo=False)
-        obstacles = b.obstacles()
+        obstacles = sense(b).obstacles
         assert [o.id for o in obstacles] == ["new"]
         assert obstacles[0].x_m == pytest.approx(150.0)
-        assert b.ego_state_from_sumo().x_m == pytest.approx(100.0)
+        assert _observed(b).x_m == pytest.approx(100.0)
