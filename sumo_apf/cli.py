@@ -54,6 +54,20 @@ def _check_seed(seed: int) -> None:
         raise InputError(f"--seed: {seed} is not in 0..{MAX_SEED}")
 
 
+def _sumo_output_kinds(text: str | None) -> tuple[str, ...]:
+    """``--sumo-output fcd,ssm,collisions`` as a tuple of known kinds (empty when absent)."""
+    if not text:
+        return ()
+    from sumo_apf.sim.bridge import SUMO_OUTPUT_FILES
+
+    kinds = tuple(dict.fromkeys(k.strip() for k in text.split(",")))
+    unknown = [k for k in kinds if k not in SUMO_OUTPUT_FILES]
+    if unknown:
+        raise InputError(f"--sumo-output: {unknown[0]!r} is not one of "
+                         f"{', '.join(SUMO_OUTPUT_FILES)}")
+    return kinds
+
+
 def _default_out(path: Path) -> Path:
     return Path("results") / path.stem
 
@@ -62,10 +76,14 @@ def _cmd_scenario(args: argparse.Namespace) -> int:
     from sumo_apf.sim.episode import run_episode
     from sumo_apf.io.scenario import load_scenario
 
+    from sumo_apf.sim.bridge import SumoOutputs
+
+    kinds = _sumo_output_kinds(args.sumo_output)
     scenario = load_scenario(args.file, _overrides(args.set))
     _check_seed(args.seed)
     out = args.out or _default_out(args.file)
-    row = run_episode(scenario, args.seed, out_dir=out, plots=not args.no_plots)
+    row = run_episode(scenario, args.seed, out_dir=out, plots=not args.no_plots,
+                      sumo_outputs=SumoOutputs(kinds, out.resolve()) if kinds else None)
     print(f"{scenario.name}: status {row['status']}"
           + (f" ({row['error']})" if row["error"] else "")
           + f", collision {row['collision']}, min TTC {row['min_ttc_s']} s -> {out}")
@@ -86,7 +104,8 @@ def _cmd_gui(args: argparse.Namespace) -> int:
 def _cmd_sweep(args: argparse.Namespace) -> int:
     from sumo_apf.batch.sweep import run_sweep
 
-    result = run_sweep(args.file, args.out, args.executor, args.workers, args.address, args.resume)
+    result = run_sweep(args.file, args.out, args.executor, args.workers, args.address, args.resume,
+                       sumo_outputs=_sumo_output_kinds(args.sumo_output))
     print(result)
     return 0
 
@@ -121,10 +140,15 @@ def build_parser() -> argparse.ArgumentParser:
         p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                        help="override a parameter or scenario key by its dotted name")
 
+    def sumo_output_arg(p: argparse.ArgumentParser, where: str) -> None:
+        p.add_argument("--sumo-output", metavar="LIST",
+                       help=f"SUMO's own XML outputs, any of fcd,ssm,collisions ({where})")
+
     p = sub.add_parser("scenario", help="run one episode headless")
     episode_args(p)
     p.add_argument("--out", type=Path, help="output directory (default results/<file stem>/)")
     p.add_argument("--no-plots", action="store_true", help="skip the figures")
+    sumo_output_arg(p, "DIR/fcd.xml, DIR/ssm.xml, DIR/collisions.xml")
     p.set_defaults(run=_cmd_scenario)
 
     p = sub.add_parser("gui", help="watch the episode live in sumo-gui")
@@ -138,6 +162,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--workers", type=int, help="worker processes")
     p.add_argument("--address", help="a running Dask scheduler, e.g. tcp://host:8786")
     p.add_argument("--resume", action="store_true", help="run only the pairs not yet in episodes.csv")
+    sumo_output_arg(p, "one folder per episode under DIR/sumo/")
     p.set_defaults(run=_cmd_sweep)
 
     p = sub.add_parser("bench", help="measure the cost figures of bench.csv")

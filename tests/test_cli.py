@@ -21,6 +21,7 @@ SCENARIO1 = Path(__file__).resolve().parents[1] / "experiments" / "scenarios" / 
     (["scenario", str(SCENARIO1), "--seed", "3000000000"], "--seed: 3000000000 is not in 0.."),
     (["frobnicate"], "invalid choice"),
     (["sweep", "absent_sweep.toml"], "absent_sweep.toml"),
+    (["scenario", str(SCENARIO1), "--sumo-output", "fcd,tripinfo"], "--sumo-output: 'tripinfo'"),
 ])
 def test_bad_input_exits_2_with_one_line_and_writes_nothing(tmp_path, capsys, argv, fragment):
     out = tmp_path / "out"

@@ -3,7 +3,8 @@
 A sweep file (CONTRACT.md, "Sweep file") names a scenario, seeds (``n`` -> 0..n-1, or a list),
 ``[axes]`` (dotted key -> list of values; the grid is their product, in file order, the last axis
 varying fastest) and an ``[executor]``. One episode = (axis point, seed): the worker loads the
-scenario with the point's overrides and runs it on libsumo (no per-episode files).
+scenario with the point's overrides and runs it on libsumo (no per-episode files, except SUMO's
+own XML outputs when asked for: ``DIR/sumo/<key=value,...,seed=N>/``).
 
 Everything is checked before anything is written: the file's keys and types, every axis key
 (``is_valid_key``), every axis point (the scenario is loaded with its overrides), the seeds and the
@@ -19,6 +20,7 @@ Outputs in the out dir (default ``results/<sweep file stem>/``):
   re-run them). Rows of pairs that are not in the grid (an edited sweep file) are kept at the end
   and left out of the summary; a duplicated pair keeps its first row.
 - ``summary.csv`` (:mod:`sumo_apf.analysis.summary`) and figures (:mod:`sumo_apf.analysis.sweep_plots`).
+- ``run_info.csv``: the package's and SUMO's versions and the run's facts.
 An episode that raises, or whose worker process dies, becomes a status ``error`` row with a
 one-line reason; the sweep goes on.
 """
@@ -40,7 +42,9 @@ from sumo_apf.io import report
 from sumo_apf.errors import InputError
 from sumo_apf.batch.executors import EXECUTOR_KINDS, Executor, ExecutorSpec, open_executor
 from sumo_apf.analysis.metrics import METRIC_NAMES, METRICS_COLUMNS, error_row
+from sumo_apf.sim.bridge import SumoOutputs
 from sumo_apf.sim.episode import run_episode
+from sumo_apf.sim.run_info import write_run_info
 from sumo_apf.io.scenario import MAX_SEED, is_valid_key, load_scenario
 
 SWEEP_KEYS: tuple[str, ...] = ("name", "scenario", "seeds", "axes", "executor")
@@ -76,6 +80,8 @@ class EpisodeTask:
     seed: int
     scenario_name: str
     planner: str
+    sumo_outputs: tuple[str, ...] = ()  # SUMO's own XML outputs, written into sumo_dir
+    sumo_dir: Path | None = None
 
 
 @dataclass(frozen=True)
@@ -215,19 +221,31 @@ def run_task(task: EpisodeTask) -> dict[str, Any]:
     try:
         with _EPISODE_LOCK:
             scenario = load_scenario(task.scenario_path, dict(task.overrides))
-            return run_episode(scenario, task.seed, None, plots=False)
+            outputs = (SumoOutputs(task.sumo_outputs, task.sumo_dir)
+                       if task.sumo_outputs and task.sumo_dir else None)
+            return run_episode(scenario, task.seed, None, plots=False, sumo_outputs=outputs)
     except Exception as e:  # an episode's failure is a result row; the sweep goes on
         return error_row(task.scenario_name, task.planner, task.seed, e)
 
 
-def tasks_of(sweep: Sweep) -> list[tuple[tuple[tuple[str, ...], int], EpisodeTask]]:
-    """Every ((axis cells, seed), task) of the grid, in grid order, seeds ascending."""
+def episode_folder(axis_keys: Sequence[str], cells: Sequence[str], seed: int) -> str:
+    """The folder name of one episode's SUMO outputs: ``key=value,...,seed=N``."""
+    parts = [f"{k}={c}" for k, c in zip(axis_keys, cells)] + [f"seed={seed}"]
+    return ",".join(parts).replace("/", "_").replace("\\", "_")
+
+
+def tasks_of(sweep: Sweep, sumo_outputs: tuple[str, ...] = (), out_dir: Path | None = None
+             ) -> list[tuple[tuple[tuple[str, ...], int], EpisodeTask]]:
+    """Every ((axis cells, seed), task) of the grid, in grid order, seeds ascending; with
+    ``sumo_outputs``, each episode writes them into ``out_dir/sumo/<episode folder>/``."""
     out = []
     for point, (scenario_name, planner) in zip(sweep.points, sweep.labels):
         cells = tuple(cell(v) for v in point)
         for seed in sorted(sweep.seeds):
+            sumo_dir = (out_dir.resolve() / "sumo" / episode_folder(sweep.axis_keys, cells, seed)
+                        if sumo_outputs and out_dir is not None else None)
             task = EpisodeTask(sweep.scenario_path, tuple(zip(sweep.axis_keys, point)), seed,
-                               scenario_name, planner)
+                               scenario_name, planner, sumo_outputs, sumo_dir)
             out.append(((cells, seed), task))
     return out
 
@@ -291,8 +309,9 @@ def episode_columns(axis_keys: Sequence[str]) -> list[str]:
 
 def run_sweep(sweep_path: Path, out_dir: Path | None = None, executor: str | None = None,
               workers: int | None = None, address: str | None = None,
-              resume: bool = False) -> SweepResult:
-    """Run a sweep file (arguments override its ``[executor]``); see the module docstring."""
+              resume: bool = False, sumo_outputs: tuple[str, ...] = ()) -> SweepResult:
+    """Run a sweep file (arguments override its ``[executor]``); see the module docstring.
+    ``sumo_outputs``: SUMO's own XML outputs of every episode run, under ``out_dir/sumo/``."""
     sweep = load_sweep(Path(sweep_path))
     spec = resolve_executor(sweep.executor, executor, workers, address)
     out_dir = Path(out_dir) if out_dir is not None else Path("results") / Path(sweep_path).stem
@@ -300,7 +319,7 @@ def run_sweep(sweep_path: Path, out_dir: Path | None = None, executor: str | Non
     episodes_csv = out_dir / "episodes.csv"
     existing = _existing_rows(episodes_csv, columns) if resume else []
     done = {_pair(r, sweep.axis_keys) for r in existing}
-    pairs = tasks_of(sweep)
+    pairs = tasks_of(sweep, sumo_outputs, out_dir)
     todo = [(pair, task) for pair, task in pairs if pair not in done]
     if todo:
         with open_executor(spec, max_workers=len(todo)) as pool:
@@ -317,6 +336,8 @@ def run_sweep(sweep_path: Path, out_dir: Path | None = None, executor: str | Non
     report.write_csv(summary_csv, summary.summary_columns(sweep.axis_keys, METRIC_NAMES),
                      summary_rows)
     figures = sweep_plots.plot_sweep(summary_rows, sweep.axes, out_dir)
+    write_run_info(out_dir, sweep_file=Path(sweep_path).resolve(), seeds=len(sweep.seeds),
+                   executor=spec.kind, sumo_outputs=",".join(sumo_outputs))
     grid = {pair for pair, _ in pairs}
     in_grid = [r for r in rows if _pair(r, sweep.axis_keys) in grid]
     return SweepResult(out_dir, episodes_csv, summary_csv, tuple(figures), len(in_grid),

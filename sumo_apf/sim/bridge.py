@@ -47,6 +47,25 @@ POSITION, ANGLE, SPEED, LANE_INDEX, LENGTH, WIDTH, TYPE = CONTEXT_VARS
 Context = dict[str, dict[int, Any]]
 
 
+#: SUMO's own outputs a run may ask for (``--sumo-output``), and their files
+SUMO_OUTPUT_FILES = {"fcd": "fcd.xml", "ssm": "ssm.xml", "collisions": "collisions.xml"}
+
+
+@dataclass(frozen=True)
+class SumoOutputs:
+    """SUMO's own XML outputs of one episode (any of :data:`SUMO_OUTPUT_FILES`), written by SUMO
+    into ``dir_path``: floating-car data of every vehicle, the ego's SSM conflicts, collisions."""
+    kinds: tuple[str, ...]
+    dir_path: Path
+
+    def options(self) -> list[str]:
+        """SUMO's command-line options that write them."""
+        option = {"fcd": "--fcd-output", "ssm": "--device.ssm.file",
+                  "collisions": "--collision-output"}
+        return [arg for kind in self.kinds
+                for arg in (option[kind], str(self.dir_path / SUMO_OUTPUT_FILES[kind]))]
+
+
 class SumoError(RuntimeError):
     """SUMO failed to start, rejected a vehicle, or lost the ego; the message is one line."""
 
@@ -65,6 +84,7 @@ class BridgeConfig:
     net_file: Path = NET_FILE
     route_files: tuple[Path, ...] = ()  # extra route files, loaded after the packaged vtypes
     begin_s: float = 0.0
+    outputs: SumoOutputs | None = None
     edge_id: str = "road"
 
     @classmethod
@@ -123,8 +143,11 @@ def sumo_command(config: BridgeConfig) -> list[str]:
            # TTCs above the (default 3 s) output threshold too
            "--device.ssm.measures", "TTC DRAC",
            "--device.ssm.range", repr(config.context_range_m),
-           "--device.ssm.file", os.devnull,
            "--no-warnings", "--no-step-log", "--duration-log.disable"]
+    outputs = config.outputs.options() if config.outputs else []
+    if "--device.ssm.file" not in outputs:
+        outputs += ["--device.ssm.file", os.devnull]
+    cmd += outputs
     if config.gui:  # play at about real time
         cmd += ["--start", "--quit-on-end", "--delay", repr(1000.0 * config.step_s)]
     return cmd

@@ -19,10 +19,11 @@ import numpy as np
 from sumo_apf.analysis import footprint, metrics
 from sumo_apf.io import report
 from sumo_apf.io.scenario import Scenario, resolve_actors
-from sumo_apf.sim.bridge import BridgeConfig, SumoBridge, SumoError, VehicleSpec
+from sumo_apf.sim.bridge import BridgeConfig, SumoBridge, SumoError, SumoOutputs, VehicleSpec
 from sumo_apf.sim.drivers import Decision, make_driver
 from sumo_apf.sim.network import load_network
 from sumo_apf.sim.perception import Perception
+from sumo_apf.sim.run_info import write_run_info
 from sumo_apf.sim.sensing import VehicleRow, sense
 from sumo_apf.sim.stopwatch import Stopwatch
 from sumo_apf.sim.traffic import BackgroundTraffic, add_background_traffic
@@ -111,18 +112,24 @@ class _Recorder:
 
 
 def run_episode(scenario: Scenario, seed: int, out_dir: Path | None = None, plots: bool = False,
-                profile_s: dict[str, float] | None = None, gui: bool = False) -> dict[str, Any]:
+                profile_s: dict[str, float] | None = None, gui: bool = False,
+                sumo_outputs: SumoOutputs | None = None) -> dict[str, Any]:
     """Runs one episode; returns its metrics row (METRICS_COLUMNS). With ``out_dir`` the
-    trajectory, actors and metrics CSVs (and with ``plots`` the figures) are written there.
+    trajectory, actors and metrics CSVs (and with ``plots`` the figures) are written there;
+    ``sumo_outputs``: SUMO's own XML outputs as well.
     Failures inside the loop (SUMO errors, the ego leaving the road) give status ``error``."""
-    result = simulate(scenario, seed, keep_tables=out_dir is not None, profile_s=profile_s, gui=gui)
+    result = simulate(scenario, seed, keep_tables=out_dir is not None, profile_s=profile_s, gui=gui,
+                      sumo_outputs=sumo_outputs)
     if out_dir is not None:
         write_outputs(out_dir, result, plots, scenario)
+        write_run_info(out_dir, scenario_file=scenario.path.resolve(), seed=seed,
+                       sumo_outputs=",".join(sumo_outputs.kinds) if sumo_outputs else "")
     return result.row
 
 
 def simulate(scenario: Scenario, seed: int, keep_tables: bool = True,
-             profile_s: dict[str, float] | None = None, gui: bool = False) -> EpisodeResult:
+             profile_s: dict[str, float] | None = None, gui: bool = False,
+             sumo_outputs: SumoOutputs | None = None) -> EpisodeResult:
     """The closed loop; see the module docstring."""
     wall0 = time.perf_counter()
     params, dt = scenario.params, scenario.step_s
@@ -134,7 +141,9 @@ def simulate(scenario: Scenario, seed: int, keep_tables: bool = True,
     watch = Stopwatch(profile_s)
     rec = _Recorder(scenario.n_steps, keep_tables, params.metrics.actors_radius_m)
     error, ssm_ttc = None, None
-    config = BridgeConfig.from_params(params, dt, seed, gui=gui)
+    config = BridgeConfig.from_params(params, dt, seed, gui=gui, outputs=sumo_outputs)
+    if sumo_outputs is not None:
+        sumo_outputs.dir_path.mkdir(parents=True, exist_ok=True)
     try:
         with SumoBridge(config) as bridge:
             ego = _setup(bridge, scenario, rng, road)
