@@ -20,8 +20,11 @@ SSM device https://sumo.dlr.de/docs/Simulation/Output/SSM_Device.html
 """
 from __future__ import annotations
 
+import contextlib
+import io
 import math
 import os
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, ClassVar, NamedTuple
@@ -45,6 +48,7 @@ POSITION, ANGLE, SPEED, LANE_INDEX, LENGTH, WIDTH, TYPE = CONTEXT_VARS
 
 #: one context read-out: vehicle id -> {variable: value}, the ego included
 Context = dict[str, dict[int, Any]]
+_GUI_START_RETRIES = 8  # traci.start: connection attempts 1 s apart (its default 60 takes a minute)
 
 
 #: SUMO's own outputs a run may ask for (``--sumo-output``), and their files
@@ -198,8 +202,10 @@ class SumoBridge:
         cmd = sumo_command(self.config)
         if self.config.gui:
             label = f"sumo_apf_{id(self)}"
-            try:
-                traci.start(cmd, label=label)
+            try:  # traci's own retry messages (one per second, relaunching) are not ours to print
+                with warnings.catch_warnings(), contextlib.redirect_stdout(io.StringIO()):
+                    warnings.simplefilter("ignore")
+                    traci.start(cmd, label=label, numRetries=_GUI_START_RETRIES)
             except (*_SUMO_ERRORS, OSError) as e:
                 raise SumoError(f"sumo-gui failed to start: {_one_line(e)}") from e
             self._api = traci.getConnection(label)

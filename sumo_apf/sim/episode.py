@@ -19,7 +19,8 @@ import numpy as np
 from sumo_apf.analysis import footprint, metrics
 from sumo_apf.io import report
 from sumo_apf.io.scenario import Scenario, resolve_actors
-from sumo_apf.sim.bridge import BridgeConfig, SumoBridge, SumoError, SumoOutputs, VehicleSpec
+from sumo_apf.sim.bridge import (SUMO_OUTPUT_FILES, BridgeConfig, SumoBridge, SumoError,
+                                  SumoOutputs, VehicleSpec)
 from sumo_apf.sim.drivers import Decision, make_driver
 from sumo_apf.sim.network import load_network
 from sumo_apf.sim.perception import Perception
@@ -31,10 +32,18 @@ from sumo_apf.snapshot import Snapshot
 from sumo_apf.vehicle.state import EgoState
 
 EGO_ID = "ego"
+#: The episode ends (status ok) when the ego's front bumper would come this close to the road's
+#: end in the next step: SUMO removes a vehicle whose front passes it (the ``sumo`` baseline), and
+#: our ego must not drive on off the network either. Covers SUMO's acceleration within a step.
+ROAD_END_MARGIN_M = 1.0
 
 
 class EgoLeftRoad(RuntimeError):
     """The ego's centre left the road: the episode ends with status ``error``."""
+
+
+class EpisodeTimeout(RuntimeError):
+    """The episode used up its wall-clock budget: it ends with status ``error``."""
 
 
 @dataclass
@@ -113,24 +122,37 @@ class _Recorder:
 
 def run_episode(scenario: Scenario, seed: int, out_dir: Path | None = None, plots: bool = False,
                 profile_s: dict[str, float] | None = None, gui: bool = False,
-                sumo_outputs: SumoOutputs | None = None) -> dict[str, Any]:
+                timeout_s: float | None = None, sumo_outputs: tuple[str, ...] = (),
+                sumo_dir: Path | None = None) -> dict[str, Any]:
     """Runs one episode; returns its metrics row (METRICS_COLUMNS). With ``out_dir`` the
-    trajectory, actors and metrics CSVs (and with ``plots`` the figures) are written there;
-    ``sumo_outputs``: SUMO's own XML outputs as well.
-    Failures inside the loop (SUMO errors, the ego leaving the road) give status ``error``."""
+    trajectory, actors and metrics CSVs (and with ``plots`` the figures), run_info.csv and SUMO's
+    own XML outputs ``sumo_outputs`` are written there, as one set; without it SUMO's outputs go
+    to ``sumo_dir``. Failures inside the loop (SUMO errors, the ego leaving the road, more than
+    ``timeout_s`` of wall-clock time) give status ``error``."""
+    outputs = None
+    if sumo_outputs:
+        where = report.begin_outputs(out_dir) if out_dir is not None else sumo_dir
+        if where is None:
+            raise ValueError("run_episode: SUMO outputs need out_dir or sumo_dir")
+        outputs = SumoOutputs(sumo_outputs, Path(where).resolve())
     result = simulate(scenario, seed, keep_tables=out_dir is not None, profile_s=profile_s, gui=gui,
-                      sumo_outputs=sumo_outputs)
+                      timeout_s=timeout_s, sumo_outputs=outputs)
     if out_dir is not None:
-        write_outputs(out_dir, result, plots, scenario)
-        write_run_info(out_dir, scenario_file=scenario.path.resolve(), seed=seed,
-                       sumo_outputs=",".join(sumo_outputs.kinds) if sumo_outputs else "")
+        write_outputs(out_dir, result, plots, scenario,
+                      keep=tuple(SUMO_OUTPUT_FILES[k] for k in sumo_outputs),
+                      run_info={"scenario_file": scenario.path.resolve(), "seed": seed,
+                                "sumo_outputs": ",".join(sumo_outputs)})
     return result.row
 
 
 def simulate(scenario: Scenario, seed: int, keep_tables: bool = True,
              profile_s: dict[str, float] | None = None, gui: bool = False,
+             timeout_s: float | None = None,
              sumo_outputs: SumoOutputs | None = None) -> EpisodeResult:
-    """The closed loop; see the module docstring."""
+    """The closed loop; see the module docstring. It ends at ``duration_s``, at a collision
+    (also one between two steps, footprint.swept_contact), or when the ego reaches the road's end
+    (status ok; ``sim_time_s`` says when); after ``timeout_s`` of wall-clock time it stops with
+    status error. ``sumo_outputs``: SUMO writes its own XML outputs."""
     wall0 = time.perf_counter()
     params, dt = scenario.params, scenario.step_s
     rng = np.random.default_rng(seed)
@@ -141,6 +163,8 @@ def simulate(scenario: Scenario, seed: int, keep_tables: bool = True,
     watch = Stopwatch(profile_s)
     rec = _Recorder(scenario.n_steps, keep_tables, params.metrics.actors_radius_m)
     error, ssm_ttc = None, None
+    resolution_m = params.metrics.contact_resolution_m
+    before: tuple[tuple, dict[str, int], tuple] | None = None  # last step's ego box, ids, others
     config = BridgeConfig.from_params(params, dt, seed, gui=gui, outputs=sumo_outputs)
     if sumo_outputs is not None:
         sumo_outputs.dir_path.mkdir(parents=True, exist_ok=True)
@@ -166,6 +190,11 @@ def simulate(scenario: Scenario, seed: int, keep_tables: bool = True,
                 others = (xs, ys, yaws, lens, wids)
                 min_gap = float(footprint.distance(ego_box, others).min()) if len(xs) else math.inf
                 hit = min_gap == 0.0  # distance is 0 exactly where the footprints overlap
+                ids = {o.id: i for i, o in enumerate(sensed.obstacles)}
+                if not hit and before is not None and resolution_m > 0.0 \
+                        and _contact_since(before, ego_box, ids, others, resolution_m):
+                    hit, min_gap = True, 0.0
+                before = (ego_box, ids, others)
                 lead_gap, lead_speed = metrics.leader(*ego_box, xs, ys, yaws, lens, wids, speeds)
                 rec.cols["min_gap_m"][k] = min_gap
                 rec.cols["leader_gap_m"][k] = lead_gap
@@ -177,7 +206,10 @@ def simulate(scenario: Scenario, seed: int, keep_tables: bool = True,
                                 road=road, desired_speed_mps=desired, home_lane=scenario.ego.lane)
                 decision = driver.decide(snap)
                 off_road = not road.y_right_m <= ego.y_m <= road.y_left_m
-                if not (hit or off_road):
+                at_end = _reaches_road_end(ego_box, ego.speed_mps, dt, net.length_m)
+                timed_out = timeout_s is not None and time.perf_counter() - wall0 > timeout_s
+                nxt = None
+                if not (hit or off_road or at_end or timed_out):
                     nxt = driver.move(ego, decision)
                     if nxt is not None:
                         bridge.push_ego(nxt)
@@ -190,13 +222,40 @@ def simulate(scenario: Scenario, seed: int, keep_tables: bool = True,
                     break
                 if off_road:
                     raise EgoLeftRoad(f"ego left the road at t = {t:.2f} s (y = {ego.y_m:.2f} m)")
+                if at_end:
+                    break  # status ok; sim_time_s is the time on the road
+                if timed_out:
+                    raise EpisodeTimeout(f"wall-clock timeout: over {timeout_s:g} s at simulated "
+                                         f"t = {t:.2f} s")
                 if nxt is not None:  # else SUMO moved the ego: observed at the next step
                     ego = nxt
             ssm_ttc = bridge.ssm_min_ttc_s()
-    except (SumoError, EgoLeftRoad) as err:
+    except (SumoError, EgoLeftRoad, EpisodeTimeout) as err:
         error = str(err)
     return _result(scenario, seed, rec, error, ssm_ttc, dt, net.length_m, road.n_lanes,
                    time.perf_counter() - wall0, keep_tables)
+
+
+def _contact_since(before: tuple[tuple, dict[str, int], tuple], ego_box: tuple,
+                   ids: dict[str, int], others: tuple, resolution_m: float) -> bool:
+    """Whether the ego touched a vehicle between the last step and this one (vehicles seen at
+    both steps, matched by id)."""
+    box0, ids0, others0 = before
+    common = [vid for vid in ids if vid in ids0]
+    if not common:
+        return False
+    i0 = np.array([ids0[v] for v in common])
+    i1 = np.array([ids[v] for v in common])
+    return bool(footprint.swept_contact(box0, ego_box, tuple(a[i0] for a in others0),
+                                        tuple(a[i1] for a in others), resolution_m).any())
+
+
+def _reaches_road_end(ego_box: tuple, speed_mps: float, dt: float, road_length_m: float) -> bool:
+    """Whether the ego's front bumper would reach the road's end (x along the road) in the next
+    step, within ROAD_END_MARGIN_M."""
+    x, _, yaw, length, _ = ego_box
+    front_x = x + 0.5 * length * math.cos(yaw)
+    return front_x + max(speed_mps, 0.0) * dt + ROAD_END_MARGIN_M >= road_length_m
 
 
 def _setup(bridge: SumoBridge, scenario: Scenario, rng: np.random.Generator, road) -> EgoState:
@@ -258,16 +317,18 @@ def _result(scenario: Scenario, seed: int, rec: _Recorder, error: str | None,
     return EpisodeResult(row=row, trajectory=traj, actors=rec.actors())
 
 
-def write_outputs(out_dir: Path, result: EpisodeResult, plots: bool,
-                  scenario: Scenario) -> list[Path]:
-    """trajectory.csv, actors.csv, metrics.csv (each written atomically) and the figures."""
-    out_dir.mkdir(parents=True, exist_ok=True)
-    written = [out_dir / "trajectory.csv", out_dir / "actors.csv", out_dir / "metrics.csv"]
-    report.write_csv(written[0], report.TRAJECTORY_COLUMNS, result.trajectory)
-    report.write_csv(written[1], report.ACTORS_COLUMNS, result.actors)
-    report.write_csv(written[2], metrics.METRICS_COLUMNS, [result.row])
+def write_outputs(out_dir: Path, result: EpisodeResult, plots: bool, scenario: Scenario,
+                  keep: tuple[str, ...] = (), run_info: dict[str, Any] | None = None) -> list[Path]:
+    """trajectory.csv, actors.csv, metrics.csv, run_info.csv and the figures, staged and then put
+    in ``out_dir`` as a set (report.commit_outputs) with the staged files named in ``keep`` (SUMO's
+    own outputs): an earlier run's figures do not outlive it."""
+    staging = report.begin_outputs(out_dir, keep=keep)
+    write_run_info(staging, **(run_info or {}))
+    report.write_csv(staging / "trajectory.csv", report.TRAJECTORY_COLUMNS, result.trajectory)
+    report.write_csv(staging / "actors.csv", report.ACTORS_COLUMNS, result.actors)
+    report.write_csv(staging / "metrics.csv", metrics.METRICS_COLUMNS, [result.row])
     if plots and result.trajectory and len(result.trajectory["time_s"]):
         from sumo_apf.analysis import plots as figures
-        written += figures.plot_episode(out_dir, result.trajectory, result.actors,
-                                        load_network().road, scenario.params.vehicle)
-    return written
+        figures.plot_episode(staging, result.trajectory, result.actors, load_network().road,
+                             scenario.params.vehicle)
+    return report.commit_outputs(out_dir)
