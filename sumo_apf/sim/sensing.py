@@ -36,15 +36,17 @@ class SumoPose(NamedTuple):
 
 @dataclass(frozen=True)
 class Sensed:
-    """One step's read-out: the other vehicles (the ego excluded) three ways, and the ego as
-    SUMO holds it (None once it left the network)."""
+    """One step's read-out: the other vehicles (the ego excluded) three ways, the ego as SUMO
+    holds it (None once it left the network) and, when asked for, the vehicle SUMO's
+    car-following model of the ego responds to ("" for none)."""
     vehicles: tuple[VehicleRow, ...]
     obstacles: tuple[Obstacle, ...]
     arrays: ObstacleArrays
     ego: SumoPose | None
+    ego_leader: str = ""
 
 
-def sense(bridge: SumoBridge) -> Sensed:
+def sense(bridge: SumoBridge, ego_leader: bool = False) -> Sensed:
     """Every vehicle within the context range of the ego: centre, math yaw, earth-frame velocity
     along its heading, size, mass and braking deceleration (the vehicle's own where it was placed
     with them, else its vType's)."""
@@ -62,4 +64,5 @@ def sense(bridge: SumoBridge) -> Sensed:
         rows.append(row)
         obstacles.append(Obstacle(vid, cx, cy, speed * math.cos(yaw), speed * math.sin(yaw),
                                   length, row.width_m, mass, yaw, decel))
-    return Sensed(tuple(rows), tuple(obstacles), ObstacleArrays.of(tuple(obstacles)), ego)
+    leader = (bridge.ego_leader() or "") if ego_leader else ""
+    return Sensed(tuple(rows), tuple(obstacles), ObstacleArrays.of(tuple(obstacles)), ego, leader)

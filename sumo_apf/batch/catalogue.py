@@ -1,0 +1,188 @@
+"""``sumo-apf catalogue``: the built-in test catalogue for several planners, on the sweep machinery.
+
+Families are data (``sumo_apf/catalogue/*.toml``, read by :mod:`sumo_apf.io.catalogue_file`):
+each is a grid of cases, each case run with the adjacent lane free and blocked, for every planner.
+One episode = (family, adjacent, case, planner), seed 0 (the catalogue's cases are deterministic:
+no background traffic, scripted actors). Episodes stream into ``DIR/episodes.csv`` exactly as a
+sweep's (:func:`sumo_apf.batch.sweep.stream_episodes`: process pool or Dask, one appended row per
+finished episode, ``resume`` checked against ``fingerprint.json`` (the family files, the planners,
+``--quick``, parameter defaults, versions), error rows, per-episode timeouts); at the end we write
+
+- ``catalogue.csv``: one row per case and planner: family, case, adjacent, the case parameters
+  (empty where a family has none), planner, ``outcome`` (avoided / collision / error),
+  ``preventable`` (1 where ``careful_driver`` avoided the same case, 0 where it collided, empty
+  where it was not run or failed), then the metrics columns;
+- ``catalogue_summary.csv``: per family, adjacent and planner: n, avoided, collisions,
+  preventable_collisions (collisions in cases the careful driver avoided), impact_speed_mps_mean
+  (over the collisions; empty without any);
+- figures (:mod:`sumo_apf.analysis.catalogue_plots`).
+
+Everything is validated before anything is written (family files, every case's scenario,
+planners, families, executor).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Mapping, Sequence
+
+from sumo_apf.analysis import catalogue_plots
+from sumo_apf.analysis.metrics import METRICS_COLUMNS, error_row
+from sumo_apf.batch.executors import DEFAULT_TIMEOUT_S, ExecutorSpec
+from sumo_apf.batch.sweep import _EPISODE_LOCK, stream_episodes
+from sumo_apf.errors import InputError
+from sumo_apf.io import fingerprint, report
+from sumo_apf.io.catalogue_file import CASE_PARAMS, Case, Family, builtin_family_paths, load_family
+from sumo_apf.io.scenario import PLANNERS, apply_overrides, parse_scenario
+from sumo_apf.sim.episode import run_episode
+
+REFERENCE = "careful_driver"
+KEYS = ("family", "adjacent", "case", "planner.kind")  # episodes.csv key columns
+CATALOGUE_COLUMNS: tuple[str, ...] = (
+    ("family", "case", "adjacent") + CASE_PARAMS + ("planner", "outcome", "preventable")
+    + tuple(c for c in METRICS_COLUMNS if c != "planner"))
+SUMMARY_COLUMNS = ("family", "adjacent", "planner", "n", "avoided", "collisions",
+                   "preventable_collisions", "impact_speed_mps_mean")
+_SEED = 0
+#: the files the catalogue writes besides its figures
+OUTPUT_NAMES = ("episodes.csv", "catalogue.csv", "catalogue_summary.csv", fingerprint.FILE_NAME)
+
+
+@dataclass(frozen=True)
+class CaseTask:
+    """What a worker needs for one catalogue episode (picklable)."""
+    scenario: dict[str, Any]
+    path: Path
+    overrides: tuple[tuple[str, Any], ...]
+    seed: int
+    scenario_name: str
+    planner: str
+    timeout_s: float | None = None
+
+
+@dataclass(frozen=True)
+class CatalogueResult:
+    """Where the catalogue wrote and what it did."""
+    out_dir: Path
+    catalogue_csv: Path
+    summary_csv: Path
+    figures: tuple[Path, ...]
+    n_episodes: int
+    n_run: int
+    n_error: int
+
+    def __str__(self) -> str:
+        return (f"{self.n_episodes} episodes ({self.n_run} run now, {self.n_error} errors) -> "
+                f"{self.catalogue_csv}, {self.summary_csv}")
+
+
+def run_case(task: CaseTask) -> dict[str, Any]:
+    """One catalogue episode in a worker: its metrics row, or an error row (never raises)."""
+    try:
+        with _EPISODE_LOCK:
+            scenario = parse_scenario(apply_overrides(task.scenario, dict(task.overrides),
+                                                      str(task.path)), task.path)
+            return run_episode(scenario, task.seed, None, plots=False, timeout_s=task.timeout_s)
+    except Exception as e:  # an episode's failure is a result row; the catalogue goes on
+        return error_row(task.scenario_name, task.planner, task.seed, e)
+
+
+def _names(option: str, given: Sequence[str] | None, known: Sequence[str]) -> list[str]:
+    if not given:
+        return list(known)
+    bad = [g for g in given if g not in known]
+    if bad:
+        raise InputError(f"{option}: {bad[0]!r} is not one of {', '.join(known)}")
+    return list(dict.fromkeys(given))
+
+
+def load_families(names: Sequence[str] | None) -> list[Family]:
+    """The built-in families asked for (all by default), validated."""
+    paths = builtin_family_paths()
+    return [load_family(paths[n]) for n in _names("--families", names, list(paths))]
+
+
+def _tasks(families: Sequence[Family], planners: Sequence[str], quick: bool,
+           timeout_s: float | None) -> tuple[list[tuple[tuple[tuple[str, ...], int], CaseTask]], dict[tuple, Case]]:
+    pairs, cases = [], {}
+    for fam in families:
+        for case in fam.quick_cases if quick else fam.cases:
+            for planner in planners:
+                overrides = case.overrides + (("planner.kind", planner),)
+                cells = (case.family, case.adjacent, case.label, planner)
+                task = CaseTask(case.scenario, case.path, overrides, _SEED,
+                                str(case.scenario.get("name", case.family)), planner, timeout_s)
+                pairs.append(((cells, _SEED), task))
+                cases[cells[:3]] = case
+    return pairs, cases
+
+
+def _outcome(status: str) -> str:
+    return {"ok": "avoided", "collision": "collision"}.get(status, "error")
+
+
+def catalogue_rows(episodes: Sequence[Mapping[str, Any]], cases: Mapping[tuple, Case]
+                   ) -> list[dict[str, Any]]:
+    """catalogue.csv's rows from episodes.csv's (module docstring)."""
+    reference = {(r["family"], r["adjacent"], r["case"]): _outcome(r["status"])
+                 for r in episodes if r["planner"] == REFERENCE}
+    rows = []
+    for r in episodes:
+        key = (r["family"], r["adjacent"], r["case"])
+        case = cases.get(key)
+        params = dict(case.params) if case else {}
+        ref = reference.get(key)
+        rows.append({"family": r["family"], "case": r["case"], "adjacent": r["adjacent"],
+                     **{p: params.get(p) for p in CASE_PARAMS}, "planner": r["planner"],
+                     "outcome": _outcome(r["status"]),
+                     "preventable": {"avoided": 1, "collision": 0}.get(ref),
+                     **{c: r[c] for c in METRICS_COLUMNS if c != "planner"}})
+    return rows
+
+
+def summarize(rows: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
+    """catalogue_summary.csv's rows: per (family, adjacent, planner), in first-seen order."""
+    groups: dict[tuple[str, str, str], list[Mapping[str, Any]]] = {}
+    for r in rows:
+        groups.setdefault((r["family"], r["adjacent"], r["planner"]), []).append(r)
+    out = []
+    for (family, adjacent, planner), rs in groups.items():
+        hits = [r for r in rs if r["outcome"] == "collision"]
+        speeds = [float(r["impact_speed_mps"]) for r in hits if r["impact_speed_mps"] != ""]
+        out.append({"family": family, "adjacent": adjacent, "planner": planner, "n": len(rs),
+                    "avoided": sum(r["outcome"] == "avoided" for r in rs),
+                    "collisions": len(hits),
+                    "preventable_collisions": sum(r["preventable"] == 1 for r in hits),
+                    "impact_speed_mps_mean": sum(speeds) / len(speeds) if speeds else math.nan})
+    return out
+
+
+def run_catalogue(out_dir: Path, planners: Sequence[str] | None = None,
+                  families: Sequence[str] | None = None, executor: str = "local",
+                  workers: int | None = None, address: str | None = None, resume: bool = False,
+                  quick: bool = False, timeout_s: float | None = None) -> CatalogueResult:
+    """Runs the catalogue (module docstring); outputs are staged and committed together, as a
+    sweep's."""
+    chosen = _names("--planners", planners, PLANNERS)
+    fams = load_families(families)
+    if address is not None and executor == "local":
+        executor = "dask"
+    spec = ExecutorSpec(executor, workers, address,
+                        timeout_s if timeout_s is not None else DEFAULT_TIMEOUT_S)
+    out_dir = Path(out_dir)
+    report.check_out_dir(out_dir, "--out", OUTPUT_NAMES)
+    pairs, cases = _tasks(fams, chosen, quick, spec.timeout_s)
+    inputs = fingerprint.of_files([f.path for f in fams], {"planners": chosen, "quick": quick})
+    staging, episodes, n_run = stream_episodes("catalogue", KEYS, pairs, out_dir, spec, resume,
+                                               inputs, worker=run_case)
+    grid = {cells for (cells, _), _ in pairs}
+    episodes = [r for r in episodes if tuple(r[k] for k in KEYS) in grid]
+    rows = catalogue_rows(episodes, cases)
+    report.write_csv(staging / "catalogue.csv", CATALOGUE_COLUMNS, rows)
+    report.write_csv(staging / "catalogue_summary.csv", SUMMARY_COLUMNS, summarize(rows))
+    figures = [out_dir / f.name for f in catalogue_plots.plot_catalogue(rows, staging)]
+    report.commit_outputs(out_dir)
+    return CatalogueResult(out_dir, out_dir / "catalogue.csv", out_dir / "catalogue_summary.csv",
+                           tuple(figures), len(rows), n_run,
+                           sum(r["outcome"] == "error" for r in rows))
