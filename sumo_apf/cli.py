@@ -114,9 +114,9 @@ def _cmd_gui(args: argparse.Namespace) -> int:
     from sumo_apf.sim.episode import run_episode
     from sumo_apf.io.scenario import load_scenario
 
+    _check_display()
     scenario = load_scenario(args.file, _overrides(args.set))
     _check_seed(args.seed)
-    _check_display()
     row = run_episode(scenario, args.seed, gui=True)
     if row["status"] == "error":
         print(f"sumo-apf: error: gui: {row['error']}", file=sys.stderr)

@@ -1,6 +1,8 @@
 """The command line's bad-input paths: exit 2, one line naming what is wrong, nothing written."""
+import os
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import pytest
@@ -8,6 +10,7 @@ import pytest
 from sumo_apf.cli import main
 
 SCENARIO1 = Path(__file__).resolve().parents[1] / "experiments" / "scenarios" / "scenario1.toml"
+SWEEP = Path(__file__).resolve().parents[1] / "experiments" / "sweeps" / "density_sweep.toml"
 
 
 @pytest.mark.parametrize("argv, fragment", [
@@ -43,3 +46,125 @@ def test_params_lists_every_key(capsys):
     assert main(["params"]) == 0
     out = capsys.readouterr().out
     assert all(f"`{key}`" in out for key in known_keys())
+
+
+SCENARIO_BAD_INPUTS = [
+    ("step_s=0.0125", "step_s: 0.0125 s is not a whole number of milliseconds"),
+    ("step_s=0.0015", "step_s: 0.0015 s is not a whole number of milliseconds"),
+    ("step_s=0.0001", "step_s: 0.0001 s is not a whole number of milliseconds"),
+    ("step_s=0.005", "step_s: 0.005 s is outside the supported range 0.01..0.5 s"),
+    ("step_s=0.6", "step_s: 0.6 s is outside the supported range 0.01..0.5 s"),
+    ("duration_s=1e12", "duration_s: 1e+12 s is above the bound 3600 s"),
+    ("duration_s=1e6", "duration_s: 1e+06 s is above the bound 3600 s"),
+    ("ego.speed_kmh=1e6", "ego.speed_kmh: 1e+06 km/h is above the bound 250 km/h"),
+    ("actors.OB.speed_kmh=1e6", "actors.OB.speed_kmh: 1e+06 km/h is above the bound 250 km/h"),
+    ("actors.OB.length_m=100", "actors.OB.length_m: 100 m is above the bound 30 m"),
+    ("traffic.speed_kmh=300", "traffic.speed_kmh: 300 km/h is above the bound 250 km/h"),
+    ("actors.OB=1", "actors.OB: names no field; expected actors.OB.FIELD"),
+    ("actors.XX.lane=1", "actors.XX.lane: no actor with id 'XX'"),
+    ("actors.OB.id=pf0.0", "'pf0.0' is reserved for the background traffic"),
+    ("actors.OB.id=bg1.12", "'bg1.12' is reserved for the background traffic"),
+    ('name="a\\nb"', "name: 'a\\nb' holds a line break"),
+    ('actors.OB.id="O\\rB"', "actors[0].id: 'O\\rB' holds a line break"),
+    ("ego=1", "ego: expected a table, got 1"),
+]
+
+
+@pytest.mark.parametrize("pair, fragment", SCENARIO_BAD_INPUTS)
+def test_scenario_bad_values_exit_2_naming_file_and_key(tmp_path, capsys, pair, fragment):
+    out = tmp_path / "out"
+    code = main(["scenario", str(SCENARIO1), "--set", pair, "--out", str(out)])
+    err = capsys.readouterr().err
+    assert code == 2
+    assert err.startswith(f"sumo-apf: error: {SCENARIO1}: ") and fragment in err, err
+    assert err.count("\n") == 1
+    assert not out.exists()
+
+
+def _out_cases(tmp_path: Path) -> dict[str, tuple[Path, str]]:
+    a_file = tmp_path / "a_file"
+    a_file.write_text("x")
+    return {"a file": (a_file, "is a file, not a directory"),
+            "under a file": (a_file / "out", "a_file is a file, not a directory"),
+            "unwritable": (Path("/proc/sumo_apf_out"), "cannot write in /proc")}
+
+
+@pytest.mark.parametrize("case", ["a file", "under a file", "unwritable"])
+@pytest.mark.parametrize("command", ["scenario", "sweep"])
+def test_bad_out_is_refused_before_anything_runs(tmp_path, capsys, case, command):
+    out, fragment = _out_cases(tmp_path)[case]
+    target = SCENARIO1 if command == "scenario" else SWEEP
+    t0 = time.monotonic()
+    code = main([command, str(target), "--out", str(out)])
+    err = capsys.readouterr().err
+    assert code == 2 and f"--out {out}: " in err and fragment in err and err.count("\n") == 1
+    assert time.monotonic() - t0 < 10.0  # refused up front, not after the episodes
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a_file"]
+
+
+def test_workers_0_names_the_option(tmp_path, capsys):
+    code = main(["sweep", str(SWEEP), "--workers", "0", "--out", str(tmp_path / "out")])
+    err = capsys.readouterr().err
+    assert code == 2 and "--workers: expected an integer >= 1, got '0'" in err
+    assert not (tmp_path / "out").exists()
+
+
+def _tiny_sweep(directory: Path) -> Path:
+    directory.mkdir(parents=True, exist_ok=True)
+    path = directory / "tiny.toml"
+    path.write_text(f'scenario = "{SCENARIO1}"\nseeds = 2\n[axes]\n"ego.speed_kmh" = [72.0]\n')
+    return path
+
+
+@pytest.mark.parametrize("damage, fragment", [
+    ("bad seed", "line 2: seed 'x' is not an integer"),
+    ("short row", "line 2: not {n} cells"),
+    ("binary", "not a readable CSV table"),
+    ("a directory", "episodes.csv is a directory, not a file"),
+])
+def test_resume_on_a_damaged_episodes_csv_exits_2(tmp_path, capsys, damage, fragment):
+    from sumo_apf.analysis.metrics import METRICS_COLUMNS
+    from sumo_apf.batch.sweep import episode_columns
+
+    sweep = _tiny_sweep(tmp_path)
+    out = tmp_path / "out"
+    out.mkdir()
+    episodes = out / "episodes.csv"
+    columns = episode_columns(["ego.speed_kmh"])
+    assert len(columns) == 1 + len(METRICS_COLUMNS)  # the axis, then seed and the rest
+    fragment = fragment.format(n=len(columns))
+    header = ",".join(columns) + "\n"
+    row = ["72.0", "x"] + ["1"] * (len(columns) - 2)
+    if damage == "bad seed":
+        episodes.write_text(header + ",".join(row) + "\n")
+    elif damage == "short row":
+        episodes.write_text(header + "72.0,0,scenario1\n")
+    elif damage == "binary":
+        episodes.write_bytes(b"\x89PNG\r\n\x1a\n\xff\xfe\x00\x00\n")
+    else:
+        episodes.mkdir()
+    before = sorted(p.name for p in out.rglob("*"))
+    code = main(["sweep", str(sweep), "--out", str(out), "--resume"])
+    err = capsys.readouterr().err
+    assert code == 2 and str(out) in err and fragment in err and err.count("\n") == 1, err
+    assert sorted(p.name for p in out.rglob("*")) == before
+
+
+def test_params_into_a_closed_pipe_is_quiet():
+    proc = subprocess.Popen([sys.executable, "-m", "sumo_apf.cli", "params"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    proc.stdout.close()  # the reader is gone before the table is printed (`| head` finishing)
+    err = proc.stderr.read().decode()
+    assert proc.wait(timeout=60) == 141 and err == ""
+
+
+def test_gui_without_a_display_is_one_line_within_seconds(tmp_path):
+    env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
+    t0 = time.monotonic()
+    proc = subprocess.run([sys.executable, "-m", "sumo_apf.cli", "gui", str(SCENARIO1)],
+                          capture_output=True, text=True, env=env, cwd=tmp_path, timeout=60)
+    assert time.monotonic() - t0 < 20.0  # about 1 s on an idle machine
+    assert proc.returncode == 2 and proc.stdout == ""
+    assert proc.stderr.startswith("sumo-apf: error: gui: no display") and \
+        proc.stderr.count("\n") == 1
+    assert not any(tmp_path.iterdir())

@@ -144,3 +144,43 @@ def test_plain_tuples_in_rect_order_work_too():
               np.full(2, 1.8))
     np.testing.assert_allclose(distance(ego, others), [5.5, 0.0])
     np.testing.assert_array_equal(overlaps(ego, others), [False, True])
+
+
+def test_swept_contact_catches_a_car_passed_through_in_one_step():
+    from sumo_apf.analysis.footprint import swept_contact
+
+    still = _rects((0.0, 0.0, 0.0, 4.5, 1.8), (0.0, 3.75, 0.0, 4.5, 1.8))  # own lane, next lane
+    # the ego (4.5 m) from 10 m behind to 10 m past both in one step: neither end touches
+    # (gap 10 - 4.5 = 5.5 m), the middle of the step overlaps the car in its lane only
+    a0, a1 = (-10.0, 0.0, 0.0, 4.5, 1.8), (10.0, 0.0, 0.0, 4.5, 1.8)
+    assert not overlaps(a0, still).any() and not overlaps(a1, still).any()
+    assert swept_contact(a0, a1, still, still, 0.05).tolist() == [True, False]
+    # stopping 0.1 m short of it (rear of the other at -2.25, front of the ego at x + 2.25)
+    short = (-4.6, 0.0, 0.0, 4.5, 1.8)
+    assert swept_contact(a0, short, still, still, 0.05).tolist() == [False, False]
+    # both moving at the same speed, 6 m apart: never closer, never touching
+    moved = _rects((20.0, 0.0, 0.0, 4.5, 1.8), (20.0, 3.75, 0.0, 4.5, 1.8))
+    ahead0 = (-6.0, 0.0, 0.0, 4.5, 1.8)
+    ahead1 = (14.0, 0.0, 0.0, 4.5, 1.8)
+    assert swept_contact(ahead0, ahead1, still, moved, 0.05).tolist() == [False, False]
+    # head-on: the other comes the opposite way; ends 20 m apart -> 12 m apart: no contact;
+    # -10 -> 10 against 10 -> -10: they meet mid-step
+    oncoming0 = _rects((10.0, 0.0, math.pi, 4.5, 1.8))
+    assert swept_contact((-10.0, 0.0, 0.0, 4.5, 1.8), (-6.0, 0.0, 0.0, 4.5, 1.8), oncoming0,
+                         _rects((6.0, 0.0, math.pi, 4.5, 1.8)), 0.05).tolist() == [False]
+    assert swept_contact((-10.0, 0.0, 0.0, 4.5, 1.8), (10.0, 0.0, 0.0, 4.5, 1.8), oncoming0,
+                         _rects((-10.0, 0.0, math.pi, 4.5, 1.8)), 0.05).tolist() == [True]
+
+
+def test_swept_contact_catches_a_corner_clipped_while_turning():
+    from sumo_apf.analysis.footprint import swept_contact
+
+    # the ego (4.5 x 1.8) turns 90 deg about its centre in one step under a car whose lower
+    # side is at y = 2.3: the ego reaches up to 0.9 m at 0 deg and 2.25 m at 90 deg, but
+    # hypot(2.25, 0.9) = 2.42 m at 68 deg (its corner) in between
+    other = _rects((0.0, 2.3 + 0.9, 0.0, 4.5, 1.8))
+    a0, a1 = (0.0, 0.0, 0.0, 4.5, 1.8), (0.0, 0.0, math.pi / 2, 4.5, 1.8)
+    assert not overlaps(a0, other).any() and not overlaps(a1, other).any()
+    assert swept_contact(a0, a1, other, other, 0.05).tolist() == [True]
+    higher = _rects((0.0, 2.45 + 0.9, 0.0, 4.5, 1.8))  # above 2.42 m: never touched
+    assert swept_contact(a0, a1, higher, higher, 0.05).tolist() == [False]

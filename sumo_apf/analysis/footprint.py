@@ -135,17 +135,15 @@ def swept_contact(a0: tuple, a1: tuple, b0: tuple, b1: tuple, resolution_m: floa
     b0 = tuple(np.asarray(v, dtype=float) for v in b0)
     b1 = tuple(np.asarray(v, dtype=float) for v in b1)
     hit = overlaps(a0, b0) | overlaps(a1, b1)
-    # candidates: the boxes bounding each one's two end footprints overlap
-    ax = [half_extents(r[2], r[3], r[4]) for r in (a0, a1)]
-    bx = [half_extents(r[2], r[3], r[4]) for r in (b0, b1)]
-    a_lo_x = min(a0[0] - ax[0][0], a1[0] - ax[1][0])
-    a_hi_x = max(a0[0] + ax[0][0], a1[0] + ax[1][0])
-    a_lo_y = min(a0[1] - ax[0][1], a1[1] - ax[1][1])
-    a_hi_y = max(a0[1] + ax[0][1], a1[1] + ax[1][1])
-    near = ~hit & (np.minimum(b0[0] - bx[0][0], b1[0] - bx[1][0]) <= a_hi_x) \
-        & (np.maximum(b0[0] + bx[0][0], b1[0] + bx[1][0]) >= a_lo_x) \
-        & (np.minimum(b0[1] - bx[0][1], b1[1] - bx[1][1]) <= a_hi_y) \
-        & (np.maximum(b0[1] + bx[0][1], b1[1] + bx[1][1]) >= a_lo_y)
+    # candidates: boxes bounding each one's whole motion (its centre's path widened by its
+    # half-diagonal, which bounds it at any heading) overlap
+    ra = 0.5 * math.hypot(a0[3], a0[4])
+    rb = 0.5 * np.hypot(b0[3], b0[4])
+    near = ~hit
+    for axis in (0, 1):
+        a_lo, a_hi = min(a0[axis], a1[axis]) - ra, max(a0[axis], a1[axis]) + ra
+        near &= (np.minimum(b0[axis], b1[axis]) - rb <= a_hi) \
+            & (np.maximum(b0[axis], b1[axis]) + rb >= a_lo)
     idx = np.flatnonzero(near)
     if idx.size == 0:
         return hit

@@ -49,8 +49,9 @@ MAX_TIMEOUT_S = 86400.0
 
 def kill_after_s(timeout_s: float) -> float:
     """When the local pool kills a worker whose task has not returned: the episode's own budget
-    plus a grace for it to notice and report (a quarter of it, at least 2 s)."""
-    return timeout_s + max(2.0, 0.25 * timeout_s)
+    plus a grace for it to notice and report (a quarter of it, at least 10 s: a fresh worker
+    process spends seconds importing and starting SUMO before the episode's clock starts)."""
+    return timeout_s + max(10.0, 0.25 * timeout_s)
 
 
 @dataclass(frozen=True)

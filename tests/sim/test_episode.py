@@ -121,3 +121,41 @@ def test_scenario_command_writes_the_contract_files(tmp_path):
     with open(out / "metrics.csv") as f:
         assert next(csv.reader(f)) == list(METRICS_COLUMNS)
     assert sorted(p.name for p in out.glob("*.png"))
+
+
+@pytest.mark.parametrize("kind", ["improved_apf", "classic_apf", "sumo"])
+def test_the_episode_ends_at_the_road_end_for_every_planner(kind):
+    # alone on the road, 20 m/s, front bumper at 2900 + 2.25 m: at the road's end (3000 m, less
+    # the 1 m margin) after (3000 - 1 - 2902.25) / 20 = 4.84 s, long before duration_s = 600 s
+    r = run("scenario1", {"planner.kind": kind, "duration_s": 600.0, "ego.start_m": 2900.0,
+                          "actors.OB.lane": 1, "actors.OB.offset_m": -200.0})
+    row, traj = r.row, r.trajectory
+    assert row["status"] == "ok", row["error"]
+    assert row["sim_time_s"] == pytest.approx((3000.0 - 1.0 - 2902.25) / 20.0, abs=0.1)
+    assert traj["time_s"][-1] == pytest.approx(row["sim_time_s"] - 0.05)
+    front_x = traj["x_m"] + 1.815  # the CG is 1.815 m behind the front bumper (params.vehicle)
+    assert front_x.max() < 3000.0  # metrics over the time on the road only
+    assert row["mean_speed_mps"] == pytest.approx(20.0, abs=0.5)
+
+
+def test_a_car_passed_through_between_two_steps_is_a_collision():
+    # the ego at 40 m/s, 0.5 s steps: its centre goes from 10 m behind a stopped car to 10 m
+    # past it in one step; no step sees the footprints overlap
+    over = {"step_s": 0.5, "actors.OB.speed_kmh": 0.0, "actors.OB.offset_m": 30.0,
+            "planner.kind": "classic_apf", "ego.speed_kmh": 144.0, "duration_s": 4.0}
+    caught = run("scenario1", over).row
+    assert caught["status"] == "collision" and caught["collision"] == 1
+    assert caught["min_gap_m"] == 0.0
+    missed = run("scenario1", {**over, "metrics.contact_resolution_m": 0.0}).row
+    assert missed["status"] == "ok" and missed["min_gap_m"] > 0.0  # what the steps alone see
+
+
+def test_a_rerun_without_plots_leaves_no_earlier_figures(tmp_path):
+    out = tmp_path / "s1"
+    argv = ["scenario", str(SCENARIOS / "scenario1.toml"), "--out", str(out), "--set",
+            "duration_s=1"]
+    assert main(argv) == 0
+    assert len(list(out.glob("*.png"))) == 4
+    assert main(argv + ["--no-plots"]) == 0
+    assert sorted(p.name for p in out.iterdir()) == [".outputs", "actors.csv", "metrics.csv",
+                                                     "trajectory.csv"]
