@@ -11,6 +11,9 @@ import time
 import numpy as np
 import pytest
 
+from sumo_apf.errors import InputError
+from sumo_apf.io import report
+
 from sumo_apf.io.report import (ACTORS_COLUMNS, TRAJECTORY_COLUMNS, append_row, format_cell, read_rows,
                              write_csv)
 
@@ -168,3 +171,43 @@ def test_a_killed_appender_leaves_only_whole_rows(tmp_path):
     assert [int(r["seed"]) for r in rows] == list(range(len(rows)))
     assert all(r["note"] == "n" * 200 and float(r["x_m"]) == int(r["seed"]) / 7 for r in rows)
     assert path.read_bytes().endswith(b"\n")
+
+
+def test_outputs_are_replaced_as_a_set_and_stale_ones_removed(tmp_path):
+    out = tmp_path / "out"
+    staging = report.begin_outputs(out)
+    report.write_csv(staging / "a.csv", ["x"], [{"x": 1}])
+    (staging / "fig.png").write_bytes(b"old figure")
+    assert sorted(p.name for p in report.commit_outputs(out)) == ["a.csv", "fig.png"]
+    assert (out / report.MANIFEST).read_text() == "a.csv\nfig.png\n"
+    # a second run, killed before its commit: the first run's files are untouched
+    staging = report.begin_outputs(out)
+    report.write_csv(staging / "a.csv", ["x"], [{"x": 2}])
+    assert report.read_rows(out / "a.csv") == [{"x": "1"}] and (out / "fig.png").is_file()
+    # a third run writes no figure: after its commit the first run's figure is gone
+    staging = report.begin_outputs(out)
+    assert not any(staging.iterdir())  # the killed run's staged file was dropped
+    report.write_csv(staging / "a.csv", ["x"], [{"x": 3}])
+    report.commit_outputs(out)
+    assert sorted(p.name for p in out.iterdir()) == [report.MANIFEST, "a.csv"]
+    assert report.read_rows(out / "a.csv") == [{"x": "3"}]
+
+
+def test_an_unlisted_earlier_runs_figures_are_removed(tmp_path):
+    (tmp_path / "path.png").write_bytes(b"from a version without .outputs")
+    (tmp_path / "notes.txt").write_text("the user's")
+    report.write_csv(report.begin_outputs(tmp_path) / "metrics.csv", ["x"], [{"x": 1}])
+    report.commit_outputs(tmp_path)
+    assert sorted(p.name for p in tmp_path.iterdir()) == [report.MANIFEST, "metrics.csv",
+                                                          "notes.txt"]
+
+
+def test_check_out_dir_creates_nothing(tmp_path):
+    report.check_out_dir(tmp_path / "a" / "b")
+    assert not any(tmp_path.iterdir())
+    (tmp_path / "f").write_text("")
+    with pytest.raises(InputError, match="--out .*f: is a file, not a directory"):
+        report.check_out_dir(tmp_path / "f")
+    (tmp_path / "d" / "episodes.csv").mkdir(parents=True)
+    with pytest.raises(InputError, match="episodes.csv is a directory"):
+        report.check_out_dir(tmp_path / "d", names=("episodes.csv",))

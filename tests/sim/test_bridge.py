@@ -296,3 +296,19 @@ def test_a_new_simulation_sees_none_of_the_previous_one() -> None:
         assert [o.id for o in obstacles] == ["new"]
         assert obstacles[0].x_m == pytest.approx(150.0)
         assert b.ego_state_from_sumo().x_m == pytest.approx(100.0)
+
+
+def test_background_ids_are_the_ones_no_actor_may_take() -> None:
+    from sumo_apf.io.scenario import BACKGROUND_ID
+
+    seen: set[str] = set()
+    with SumoBridge(_config()) as b:
+        b.add_ego("ego", 0, 1000.0, 30.0, driven_by_sumo=True)
+        b.add_background_traffic(1800.0, 33.3, 3.0, np.random.default_rng(1), 6.0,
+                                 ego_x_m=1000.0, keep_clear_m=100.0)
+        for _ in range(120):
+            b.step()
+            seen.update(libsumo.vehicle.getIDList())
+    others = seen - {"ego"}
+    assert {vid[:2] for vid in others} == {"pf", "bg"}  # pre-filled and entering vehicles
+    assert all(BACKGROUND_ID.fullmatch(vid) for vid in others)

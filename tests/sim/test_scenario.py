@@ -105,3 +105,21 @@ def test_overlap_check_uses_the_scenarios_own_ego_length(tmp_path):
     load_scenario(path)  # 4.5 m cars 6 m apart: no overlap
     with pytest.raises(InputError, match="'OB' overlaps 'ego'"):
         load_scenario(path, {"vehicle.length_m": 9.0})
+
+
+def test_a_utf8_bom_is_allowed(tmp_path):
+    plain = load_scenario(write(tmp_path, BASE))
+    bom = tmp_path / "bom.toml"
+    bom.write_bytes(b"\xef\xbb\xbf" + textwrap.dedent(BASE).encode("utf-8"))
+    with_bom = load_scenario(bom)
+    assert (with_bom.name, with_bom.ego, with_bom.actors) == (plain.name, plain.ego, plain.actors)
+
+
+def test_a_directory_is_not_a_scenario_file(tmp_path):
+    with pytest.raises(InputError, match="is a directory, not a scenario file"):
+        load_scenario(tmp_path)
+
+
+@pytest.mark.parametrize("step_s", [0.01, 0.05, 0.125, 0.5])
+def test_whole_millisecond_steps_in_range_are_accepted(tmp_path, step_s):
+    assert load_scenario(write(tmp_path, BASE), {"step_s": step_s}).step_s == step_s
