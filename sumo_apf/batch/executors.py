@@ -45,13 +45,14 @@ _WORKER_ENV = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THR
 #: The default per-episode wall-clock budget (s) and its documented bound
 DEFAULT_TIMEOUT_S = 1800.0
 MAX_TIMEOUT_S = 86400.0
+_POLL_S = 0.5  # how often the local pool looks for tasks that started, while some have not
 
 
 def kill_after_s(timeout_s: float) -> float:
     """When the local pool kills a worker whose task has not returned: the episode's own budget
-    plus a grace for it to notice and report (a quarter of it, at least 10 s: a fresh worker
-    process spends seconds importing and starting SUMO before the episode's clock starts)."""
-    return timeout_s + max(10.0, 0.25 * timeout_s)
+    plus a grace for it to notice and report (a quarter of it, at least 5 s: the task loads its
+    scenario and starts SUMO before the episode's own clock starts)."""
+    return timeout_s + max(5.0, 0.25 * timeout_s)
 
 
 @dataclass(frozen=True)
@@ -101,6 +102,21 @@ class Executor(Protocol):
     def __exit__(self, *exc: object) -> None: ...
 
 
+_started: Any = None  # in a local worker: the queue on which it reports when a task starts
+
+
+def _init_worker(started: Any) -> None:
+    global _started
+    _started = started
+
+
+def _report_start(fn: Callable[[Any], Any], i: int, item: Any) -> Any:
+    """Runs ``fn(item)`` in a local worker after reporting (i, now): a task's budget counts from
+    when it starts, not from when it was queued (a fresh worker spends seconds importing)."""
+    _started.put((i, time.monotonic()))  # CLOCK_MONOTONIC: one clock for all processes
+    return fn(item)
+
+
 class LocalExecutor:
     """A ``spawn`` process pool of ``workers`` processes, rebuilt when a worker dies."""
 
@@ -128,7 +144,17 @@ class LocalExecutor:
                 os.environ[key] = value
 
     def _new_pool(self) -> ProcessPoolExecutor:
-        return ProcessPoolExecutor(max_workers=self.workers, mp_context=self._context)
+        self._started = self._context.SimpleQueue()  # a fresh one: a killed worker may hold a lock
+        return ProcessPoolExecutor(max_workers=self.workers, mp_context=self._context,
+                                   initializer=_init_worker, initargs=(self._started,))
+
+    def _start_times(self) -> dict[int, float]:
+        """(item index -> start time) reported since the last call."""
+        out = {}
+        while not self._started.empty():
+            i, t = self._started.get()
+            out[i] = t
+        return out
 
     def _rebuild(self) -> None:
         assert self._pool is not None
@@ -145,12 +171,11 @@ class LocalExecutor:
         pending: deque[int] = deque(range(len(items)))
         suspects: deque[int] = deque()
         in_flight: dict[Future, int] = {}
-        started: dict[Future, float] = {}
+        started: dict[int, float] = {}  # in-flight item -> when its worker started it
         limit_s = kill_after_s(self.timeout_s) if self.timeout_s is not None else None
 
         def submit(i: int) -> None:
-            f = self._pool.submit(fn, items[i])
-            in_flight[f], started[f] = i, time.monotonic()
+            in_flight[self._pool.submit(_report_start, fn, i, items[i])] = i
 
         while pending or suspects or in_flight:
             if suspects:
@@ -159,28 +184,36 @@ class LocalExecutor:
             else:
                 while pending and len(in_flight) < self.workers:
                     submit(pending.popleft())
-            wait_s = None if limit_s is None else \
-                max(0.0, min(started[f] for f in in_flight) + limit_s - time.monotonic())
+            wait_s = None
+            if limit_s is not None:
+                started.update(self._start_times())
+                deadlines = [started[i] + limit_s for i in in_flight.values() if i in started]
+                wait_s = min(deadlines, default=math.inf) - time.monotonic()
+                if len(deadlines) < len(in_flight):  # look again for tasks that start meanwhile
+                    wait_s = min(wait_s, _POLL_S)
+                wait_s = max(wait_s, 0.0)
             done, _ = wait(in_flight, timeout=wait_s, return_when=FIRST_COMPLETED)
-            if not done:  # a task overran its budget: kill the pool, blame it, requeue the rest
+            if not done:
                 now = time.monotonic()
-                late = [f for f in in_flight if now - started[f] >= limit_s]
-                self._kill()
-                for f in late:
-                    yield in_flight.pop(f), TimeoutError(
-                        f"no result after {limit_s:g} s of wall-clock time (the episode's "
-                        f"timeout_s = {self.timeout_s:g} s): its worker was killed")
-                pending.extendleft(sorted(in_flight.values(), reverse=True))
-                in_flight.clear()
-                started.clear()
-                self._pool = self._new_pool()
+                late = [f for f, i in in_flight.items()
+                        if i in started and now - started[i] >= limit_s]
+                if late:  # a task overran its budget: kill the pool, blame it, requeue the rest
+                    self._kill()
+                    for f in late:
+                        yield in_flight.pop(f), TimeoutError(
+                            f"no result after {limit_s:g} s of wall-clock time (the episode's "
+                            f"timeout_s = {self.timeout_s:g} s): its worker was killed")
+                    pending.extendleft(sorted(in_flight.values(), reverse=True))
+                    in_flight.clear()
+                    started.clear()
+                    self._pool = self._new_pool()
                 continue
             if any(isinstance(f.exception(), BrokenProcessPool) for f in done):
                 done, _ = wait(in_flight)  # a broken pool fails every future still in flight
             broken = [in_flight[f] for f in done if isinstance(f.exception(), BrokenProcessPool)]
             for f in done:
                 i = in_flight.pop(f)
-                started.pop(f, None)
+                started.pop(i, None)
                 if not isinstance(f.exception(), BrokenProcessPool):
                     yield i, f.exception() or f.result()
             if len(broken) == 1:

@@ -9,18 +9,22 @@ Everything is checked before anything is written: the file's keys and types, eve
 (``is_valid_key``), every axis point (the scenario is loaded with its overrides), the seeds and the
 executor. Any failure is an :class:`InputError` naming the file and the key.
 
-Outputs in the out dir (default ``results/<sweep file stem>/``):
+Outputs in the out dir (default ``results/<sweep file stem>/``), staged in ``DIR/.partial/`` and
+moved into DIR as a set when complete (report.commit_outputs), so a killed rerun leaves DIR's
+previous outputs as they were:
 - ``episodes.csv``: axis columns, then ``METRICS_COLUMNS``. A row is appended (one write + fsync)
-  as each episode finishes, so a killed sweep keeps every finished episode; at the end the file
-  is rewritten (atomically) in grid order, seeds ascending within a point, so two runs of the same
-  sweep give identical files apart from ``wall_time_s``. Without ``resume`` an existing
-  episodes.csv is replaced (the sweep starts fresh); with ``resume`` its rows are kept and only the
-  (axis point, seed) pairs missing from it are run (error rows count as done: delete them to
-  re-run them). Rows of pairs that are not in the grid (an edited sweep file) are kept at the end
-  and left out of the summary; a duplicated pair keeps its first row.
+  to the staged file as each episode finishes, so a killed sweep keeps every finished episode; at
+  the end the file is rewritten (atomically) in grid order, seeds ascending within a point, so two
+  runs of the same sweep give identical files apart from ``wall_time_s``. Without ``resume`` the
+  sweep starts fresh; with ``resume`` it continues a killed run's staged rows, else DIR's, and
+  runs only the (axis point, seed) pairs missing from them (error rows count as done: delete them
+  to re-run them). Rows of pairs that are not in the grid (an edited sweep file) are kept at the
+  end and left out of the summary; a duplicated pair keeps its first row.
+- ``fingerprint.json`` (:mod:`sumo_apf.io.fingerprint`): the resolved inputs; ``resume`` refuses
+  rows whose inputs differ, and damaged rows.
 - ``summary.csv`` (:mod:`sumo_apf.analysis.summary`) and figures (:mod:`sumo_apf.analysis.sweep_plots`).
-An episode that raises, or whose worker process dies, becomes a status ``error`` row with a
-one-line reason; the sweep goes on.
+An episode that raises, overruns its wall-clock budget (``[executor] timeout_s``), or whose worker
+process dies becomes a status ``error`` row with a one-line reason; the sweep goes on.
 """
 from __future__ import annotations
 
