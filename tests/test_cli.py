@@ -168,3 +168,13 @@ def test_gui_without_a_display_is_one_line_within_seconds(tmp_path):
     assert proc.stderr.startswith("sumo-apf: error: gui: no display") and \
         proc.stderr.count("\n") == 1
     assert not any(tmp_path.iterdir())
+
+
+def test_version_names_ours_and_sumos(capsys):
+    from importlib.metadata import version
+
+    with pytest.raises(SystemExit) as done:
+        main(["--version"])
+    assert done.value.code == 0
+    out = capsys.readouterr().out
+    assert f"sumo-apf {version('sumo-apf')}" in out and f"SUMO {version('libsumo')}" in out

@@ -34,8 +34,8 @@ import math
 import re
 import sys
 import threading
-import tomllib
-from collections.abc import Mapping, Sequence
+from sumo_apf.io.toml_compat import tomllib
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -336,18 +336,19 @@ def _in_grid_order(rows: Sequence[Mapping[str, Any]], order: Sequence[tuple[tupl
     return sorted(first.values(), key=lambda r: rank.get(_pair(r, axis_keys), len(rank)))
 
 
-def _stream(pool: Executor, sweep: Sweep, todo: Sequence[tuple[tuple[tuple[str, ...], int],
-                                                               EpisodeTask]],
-            episodes_csv: Path, columns: Sequence[str], n_total: int) -> None:
-    """Run ``todo`` on ``pool``, appending each row to episodes.csv as it finishes."""
-    bar = tqdm(total=n_total, initial=n_total - len(todo), desc=sweep.name, unit="episode",
+def _stream(pool: Executor, name: str, keys: Sequence[str],
+            todo: Sequence[tuple[tuple[tuple[str, ...], int], Any]], episodes_csv: Path,
+            columns: Sequence[str], n_total: int, worker: Callable[[Any], dict[str, Any]]) -> None:
+    """Run ``todo`` on ``pool`` with ``worker``, appending each row to episodes.csv as it
+    finishes."""
+    bar = tqdm(total=n_total, initial=n_total - len(todo), desc=name, unit="episode",
                disable=not sys.stderr.isatty(), file=sys.stderr)
     with bar:
-        for i, outcome in pool.imap_unordered(run_task, [t for _, t in todo]):
+        for i, outcome in pool.imap_unordered(worker, [t for _, t in todo]):
             (cells, seed), task = todo[i]
             if isinstance(outcome, BaseException):
                 outcome = error_row(task.scenario_name, task.planner, seed, outcome)
-            row = {**dict(zip(sweep.axis_keys, cells)),
+            row = {**dict(zip(keys, cells)),
                    **{c: outcome.get(c, "") for c in METRICS_COLUMNS}, "seed": seed}
             report.append_row(episodes_csv, columns, row)
             bar.update(1)
@@ -359,19 +360,19 @@ def episode_columns(axis_keys: Sequence[str]) -> list[str]:
     return [*axis_keys, "seed", *(c for c in METRICS_COLUMNS if c != "seed")]
 
 
-def run_sweep(sweep_path: Path, out_dir: Path | None = None, executor: str | None = None,
-              workers: int | None = None, address: str | None = None,
-              resume: bool = False, timeout_s: float | None = None) -> SweepResult:
-    """Run a sweep file (arguments override its ``[executor]``); see the module docstring."""
-    sweep = load_sweep(Path(sweep_path))
-    spec = resolve_executor(sweep.executor, executor, workers, address, timeout_s)
-    out_dir = Path(out_dir) if out_dir is not None else Path("results") / Path(sweep_path).stem
-    report.check_out_dir(out_dir, "output directory", OUTPUT_NAMES)
-    columns = episode_columns(sweep.axis_keys)
-    inputs = fingerprint.of_sweep(sweep.path, sweep.scenario_path)
+def stream_episodes(name: str, keys: Sequence[str],
+                    pairs: Sequence[tuple[tuple[tuple[str, ...], int], Any]], out_dir: Path,
+                    spec: ExecutorSpec, resume: bool, inputs: Mapping[str, str],
+                    worker: Callable[[Any], dict[str, Any]] = run_task
+                    ) -> tuple[Path, list[Mapping[str, Any]], int]:
+    """Runs every ((key cells, seed), task) of ``pairs`` not yet done (all without ``resume``)
+    with ``worker`` on the executor, streaming rows into the staged episodes.csv (see the module
+    docstring) beside the ``inputs`` fingerprint. Returns the staging folder (commit it with
+    report.commit_outputs once the other outputs are there), episodes.csv's rows in ``pairs``
+    order, and how many episodes ran now. Used by sweeps and the test catalogue."""
+    columns = episode_columns(keys)
     existing = _resume_rows(out_dir, columns, inputs) if resume else []
-    done = {_pair(r, sweep.axis_keys) for r in existing}
-    pairs = tasks_of(sweep, spec.timeout_s)
+    done = {_pair(r, keys) for r in existing}
     todo = [(pair, task) for pair, task in pairs if pair not in done]
     staging = report.begin_outputs(out_dir, keep=("episodes.csv",) if resume else ())
     episodes_csv = staging / "episodes.csv"
@@ -381,10 +382,24 @@ def run_sweep(sweep_path: Path, out_dir: Path | None = None, executor: str | Non
                             lambda f: f.write(fingerprint.text(inputs)))
     if todo:
         with open_executor(spec, max_workers=len(todo)) as pool:
-            _stream(pool, sweep, todo, episodes_csv, columns, len(pairs))
-    rows = _in_grid_order(report.read_rows(episodes_csv), [pair for pair, _ in pairs],
-                          sweep.axis_keys)
+            _stream(pool, name, keys, todo, episodes_csv, columns, len(pairs), worker)
+    rows = _in_grid_order(report.read_rows(episodes_csv), [pair for pair, _ in pairs], keys)
     report.write_csv(episodes_csv, columns, rows)
+    return staging, rows, len(todo)
+
+
+def run_sweep(sweep_path: Path, out_dir: Path | None = None, executor: str | None = None,
+              workers: int | None = None, address: str | None = None,
+              resume: bool = False, timeout_s: float | None = None) -> SweepResult:
+    """Run a sweep file (arguments override its ``[executor]``); see the module docstring."""
+    sweep = load_sweep(Path(sweep_path))
+    spec = resolve_executor(sweep.executor, executor, workers, address, timeout_s)
+    out_dir = Path(out_dir) if out_dir is not None else Path("results") / Path(sweep_path).stem
+    report.check_out_dir(out_dir, "output directory", OUTPUT_NAMES)
+    inputs = fingerprint.of_sweep(sweep.path, sweep.scenario_path)
+    pairs = tasks_of(sweep, spec.timeout_s)
+    staging, rows, n_run = stream_episodes(sweep.name, sweep.axis_keys, pairs, out_dir, spec,
+                                           resume, inputs)
     points = [tuple(cell(v) for v in p) for p in sweep.points]
     summary_rows = summary.summarize(rows, sweep.axis_keys, points, METRIC_NAMES)
     report.write_csv(staging / "summary.csv",
@@ -394,5 +409,5 @@ def run_sweep(sweep_path: Path, out_dir: Path | None = None, executor: str | Non
     grid = {pair for pair, _ in pairs}
     in_grid = [r for r in rows if _pair(r, sweep.axis_keys) in grid]
     return SweepResult(out_dir, out_dir / "episodes.csv", out_dir / "summary.csv",
-                       tuple(figures), len(in_grid), len(todo), len(pairs) - len(todo),
+                       tuple(figures), len(in_grid), n_run, len(pairs) - n_run,
                        sum(1 for r in in_grid if r["status"] == "error"))

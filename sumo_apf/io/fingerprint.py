@@ -14,9 +14,10 @@ from __future__ import annotations
 
 import hashlib
 import json
-import tomllib
 from pathlib import Path
 from typing import Any, Mapping
+
+from sumo_apf.io.toml_compat import tomllib
 
 FILE_NAME = "fingerprint.json"
 #: the parts that must match for a resume (``sweep`` may grow)
@@ -47,6 +48,18 @@ def of_sweep(sweep_path: Path, scenario_path: Path) -> dict[str, str]:
     defaults = {row["key"]: row["default"] for row in describe()}
     return {"scenario": _digest(_toml(scenario_path)), "parameters": _digest(defaults),
             "sweep": _digest(_toml(sweep_path)), "sumo": sumo_version(), "package": __version__}
+
+
+def of_files(paths: list[Path], options: Mapping[str, Any]) -> dict[str, str]:
+    """The fingerprint of a run defined by TOML files (the test catalogue's families, parsed:
+    layout does not count) and its options (informative, as a sweep file: may change)."""
+    from sumo_apf import __version__
+    from sumo_apf.params import describe
+
+    defaults = {row["key"]: row["default"] for row in describe()}
+    return {"scenario": _digest({p.name: _toml(p) for p in paths}),
+            "parameters": _digest(defaults), "sweep": _digest(dict(options)),
+            "sumo": sumo_version(), "package": __version__}
 
 
 def changed(old: Mapping[str, Any], new: Mapping[str, str]) -> list[str]:

@@ -66,9 +66,10 @@ class BridgeConfig:
     ego_cg_to_front_m: float
     gui: bool = False
     net_file: Path = NET_FILE
-    route_files: tuple[Path, ...] = ()  # extra route files, loaded after routes/vtypes.rou.xml
+    route_files: tuple[Path, ...] = ()  # extra route files, loaded after the packaged vtypes
     begin_s: float = 0.0
     edge_id: str = "road"
+    gui_args: tuple[str, ...] = ()  # sumo-gui's own options (sim/gui_view.py: window, settings)
 
     @classmethod
     def from_params(cls, params: Params, step_s: float, seed: int, **kwargs: Any) -> BridgeConfig:
@@ -121,9 +122,17 @@ def sumo_command(config: BridgeConfig) -> list[str]:
            "--device.ssm.measures", "TTC DRAC",
            "--device.ssm.range", repr(config.context_range_m),
            "--device.ssm.file", os.devnull,
+           # the device's other options given explicitly (their defaults): SUMO reports each one a
+           # vehicle does not supply, in sumo-gui's message window too
+           "--device.ssm.thresholds", "3.0 3.0", "--device.ssm.trajectories", "false",
+           "--device.ssm.extratime", "5", "--device.ssm.geo", "false",
+           "--device.ssm.write-positions", "false", "--device.ssm.write-lane-positions", "false",
+           "--device.ssm.exclude-conflict-types", "", "--device.ssm.mdrac.prt", "1",
+           # implied by the action step length; explicit, so SUMO does not announce it
+           "--step-method.ballistic", "true",
            "--no-warnings", "--no-step-log", "--duration-log.disable"]
-    if config.gui:  # play at about real time
-        cmd += ["--start", "--quit-on-end", "--delay", repr(1000.0 * config.step_s)]
+    if config.gui:
+        cmd += ["--start", *config.gui_args]
     return cmd
 
 
@@ -160,6 +169,7 @@ class SumoBridge:
         self._type_info: dict[str, _TypeInfo] = {}
         self._mass_kg: dict[str, float] = {}  # per-vehicle overrides
         self._decel_mps2: dict[str, float] = {}
+        self._lengths: dict[str, float] = {}  # scripted actors' lengths, read once
         self._route_id = "r_" + config.edge_id
         self.n_lanes = 0
         self.road_length_m = 0.0
@@ -270,8 +280,6 @@ class SumoBridge:
                 api.vehicle.setLaneChangeMode(veh_id, 0)
             api.vehicle.subscribeContext(veh_id, tc.CMD_GET_VEHICLE_VARIABLE, cfg.context_range_m,
                                          _CONTEXT_VARS)
-            if cfg.gui:
-                api.gui.trackVehicle("View #0", veh_id)
         except _SUMO_ERRORS as e:
             raise SumoError(f"ego {veh_id!r} rejected: {_one_line(e)}") from e
         self._ego_id = veh_id
@@ -386,6 +394,57 @@ class SumoBridge:
         """A TraCI setter with SumoError on failure."""
         try:
             setter(veh_id, value)
+        except _SUMO_ERRORS as e:
+            raise SumoError(f"vehicle {veh_id!r}: {_one_line(e)}") from e
+
+    # ---- scripted actors --------------------------------------------------------------------
+    def move_actor(self, veh_id: str, x_m: float, y_m: float, yaw_rad: float,
+                   speed_mps: float) -> None:
+        """Puts a scripted (constant) actor's centre at (x_m, y_m) heading yaw_rad, applied by the
+        next :meth:`step` (moveToXY, keepRoute=2: exact lateral position, any lane) with speed
+        ``speed_mps`` (setSpeed: a constant actor has speedMode 0, so SUMO reports exactly this
+        speed after the step); SUMO's drivers see it like any vehicle."""
+        api = self._require()
+        length = self._actor_length(veh_id)
+        xf, yf = front_bumper(x_m, y_m, yaw_rad, 0.5 * length)
+        try:
+            api.vehicle.moveToXY(veh_id, "", -1, xf, yf, nav_angle_deg(yaw_rad), 2)
+            api.vehicle.setSpeed(veh_id, speed_mps)
+        except _SUMO_ERRORS as e:
+            raise SumoError(f"cannot move actor {veh_id!r}: {_one_line(e)}") from e
+
+    def _actor_length(self, veh_id: str) -> float:
+        length = self._lengths.get(veh_id)
+        if length is None:
+            try:
+                length = self._lengths[veh_id] = self._require().vehicle.getLength(veh_id)
+            except _SUMO_ERRORS as e:
+                raise SumoError(f"actor {veh_id!r}: {_one_line(e)}") from e
+        return length
+
+    def change_lane(self, veh_id: str, lane: int, lateral_speed_mps: float,
+                    duration_s: float) -> None:
+        """Asks a SUMO-driven actor to change to ``lane`` (and stay there for ``duration_s``) at
+        up to ``lateral_speed_mps`` (changeLane, setMaxSpeedLat; SL2015 keeps its safety rules)."""
+        api = self._require()
+        try:
+            api.vehicle.setMaxSpeedLat(veh_id, lateral_speed_mps)
+            api.vehicle.changeLane(veh_id, lane, duration_s)
+        except _SUMO_ERRORS as e:
+            raise SumoError(f"actor {veh_id!r} lane change: {_one_line(e)}") from e
+
+    def change_speed(self, veh_id: str, speed_mps: float, duration_s: float) -> None:
+        """Asks a SUMO-driven actor to go linearly to ``speed_mps`` within ``duration_s``
+        (slowDown, which also speeds up); call :meth:`hold_speed` when it is done."""
+        self._set_two(self._require().vehicle.slowDown, veh_id, speed_mps, duration_s)
+
+    def hold_speed(self, veh_id: str, speed_mps: float) -> None:
+        """A SUMO-driven actor keeps ``speed_mps`` from now on (setSpeed; still collision-free)."""
+        self._set(self._require().vehicle.setSpeed, veh_id, speed_mps)
+
+    def _set_two(self, setter: Any, veh_id: str, a: float, b: float) -> None:
+        try:
+            setter(veh_id, a, b)
         except _SUMO_ERRORS as e:
             raise SumoError(f"vehicle {veh_id!r}: {_one_line(e)}") from e
 
@@ -541,6 +600,31 @@ class SumoBridge:
         except (ValueError, *_SUMO_ERRORS):
             return None
         return value if math.isfinite(value) and value >= 0.0 else None
+
+    def ego_leader(self) -> str | None:
+        """The vehicle SUMO's car-following model of the ego responds to now (``getLeader``
+        within the ego's brake gap), or None."""
+        try:
+            found = self._require().vehicle.getLeader(self._ego_id, 0.0)
+        except _SUMO_ERRORS:
+            return None
+        return found[0] if found and found[0] else None
+
+    @property
+    def connection(self) -> Any:
+        """The running simulation's TraCI connection (libsumo or sumo-gui), for the gui view."""
+        return self._require()
+
+    def present_ids(self) -> list[str]:
+        """Every vehicle in the network now."""
+        return list(self._require().vehicle.getIDList())
+
+    def actor_speed_mps(self, veh_id: str) -> float:
+        """A vehicle's current speed."""
+        try:
+            return self._require().vehicle.getSpeed(veh_id)
+        except _SUMO_ERRORS as e:
+            raise SumoError(f"vehicle {veh_id!r}: {_one_line(e)}") from e
 
     def actor_present(self, veh_id: str) -> bool:
         """True while ``veh_id`` is in the network."""

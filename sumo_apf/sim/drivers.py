@@ -1,17 +1,23 @@
 """Who drives the ego: our stack (planner -> lateral MPC + fuzzy-PID -> bicycle model, the pose
-pushed into SUMO) or SUMO itself (the ``sumo`` baseline, Krauss + SL2015), behind one contract:
-``decide(snap) -> Decision`` then ``advance(ego, decision, bridge) -> next EgoState``."""
+pushed into SUMO), the reference driver (``careful_driver``: UN R157's careful human driver on
+the same bicycle model, the lateral MPC keeping its lane centre) or SUMO itself (the ``sumo``
+baseline, Krauss + SL2015), behind one contract: ``decide(snap) -> Decision`` then
+``advance(ego, decision, bridge) -> next EgoState``."""
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
+
+import numpy as np
 
 from sumo_apf.control.fuzzy_pid import FuzzyPid
 from sumo_apf.control.lateral_mpc import LateralMpc
-from sumo_apf.params import Params
+from sumo_apf.manoeuvre import EMERGENCY, FOLLOWING, LANE_CHANGE, LANE_KEEPING
+from sumo_apf.params import G_MPS2, Params
+from sumo_apf.planner.careful_driver import BRAKE, CarefulDriver
 from sumo_apf.planner.classic_apf import ClassicApfPlanner
 from sumo_apf.planner.improved_apf import ImprovedApfPlanner
-from sumo_apf.planner.plan import LC, LK
+from sumo_apf.planner.plan import LC, LK, Plan
 from sumo_apf.sim.bridge import SumoBridge
 from sumo_apf.sim.stopwatch import Stopwatch
 from sumo_apf.snapshot import Road, Snapshot
@@ -36,6 +42,21 @@ class Decision:
     mpc_status: str = ""
     mpc_solve_ms: float = math.nan
     force_y_n: float = math.nan
+    path_x_m: np.ndarray | None = None   # the plan's reference path (None: SUMO drives)
+    path_y_m: np.ndarray | None = None
+    focus_id: str = ""                   # the vehicle followed or yielded to ("": none)
+    focus_range_m: float = math.nan      # its influence range (nan: none)
+    following: bool = False              # slowed below the desired speed for the focus vehicle
+    emergency: bool = False              # braking at the ego's limit (vehicle.brake_max_mps2)
+
+    @property
+    def manoeuvre(self) -> str:
+        """emergency, lane_change, following or lane_keeping (the first that applies)."""
+        if self.emergency:
+            return EMERGENCY
+        if self.mode == LC:
+            return LANE_CHANGE
+        return FOLLOWING if self.following else LANE_KEEPING
 
 
 class StackDriver:
@@ -47,6 +68,7 @@ class StackDriver:
         self.mpc = LateralMpc(params, dt_s)
         self.pid = FuzzyPid(params, dt_s)
         self.model = BicycleModel(params.vehicle)
+        self.brake_max_mps2 = params.vehicle.brake_max_mps2
         self.dt_s = dt_s
         self._watch = watch
 
@@ -59,11 +81,18 @@ class StackDriver:
         accel, _ = self.pid.update(snap.ego.vx_mps, plan.target_speed_mps)
         self._watch.lap("fuzzy_pid")
         ax, ay = self.model.accelerations(snap.ego, steer)
+        focus = plan.debug.get("focus", math.nan)
+        focus_id = snap.obstacles[int(focus)].id if math.isfinite(focus) else ""
         return Decision(steer_rad=steer, ax_mps2=ax, ay_mps2=ay, ref_x_m=float(plan.x_m[1]),
                         ref_y_m=float(plan.y_m[1]), target_speed_mps=plan.target_speed_mps,
                         mode=plan.mode, accel_demand_mps2=accel, mpc_status=mpc_debug.status,
                         mpc_solve_ms=mpc_debug.solve_ms,
-                        force_y_n=float(plan.debug.get("F_y", math.nan)))
+                        force_y_n=float(plan.debug.get("F_y", math.nan)),
+                        path_x_m=plan.x_m, path_y_m=plan.y_m, focus_id=focus_id,
+                        focus_range_m=float(plan.debug.get("focus_r_m", math.nan)),
+                        following=bool(focus_id) and plan.mode == LK
+                        and plan.target_speed_mps < snap.desired_speed_mps,
+                        emergency=accel <= -self.brake_max_mps2)
 
     def advance(self, ego: EgoState, decision: Decision, bridge: SumoBridge) -> EgoState:
         """Our dynamics move the ego; its pose goes to SUMO; SUMO steps."""
@@ -75,29 +104,76 @@ class StackDriver:
         return nxt
 
 
+class CarefulStackDriver(StackDriver):
+    """The reference driver (planner/careful_driver.py) decides the acceleration; the lateral MPC
+    tracks the home lane's centre; the bicycle model moves the ego. Its brakes reach the
+    regulation's 0.774 g (the vehicle's ``brake_max_mps2`` is raised to it where lower) with the
+    drive lag ``careful.drive_lag_s``."""
+
+    def __init__(self, params: Params, dt_s: float, watch: Stopwatch) -> None:
+        care = params.careful
+        vehicle = replace(params.vehicle, drive_lag_s=care.drive_lag_s,
+                          brake_max_mps2=max(params.vehicle.brake_max_mps2,
+                                             care.max_decel_g * G_MPS2))
+        self.driver = CarefulDriver(care, vehicle, dt_s)
+        self.mpc = LateralMpc(params, dt_s)
+        self.model = BicycleModel(vehicle)
+        self.dt_s = dt_s
+        self._n_p = params.mpc.n_p
+        self._watch = watch
+
+    def decide(self, snap: Snapshot) -> Decision:
+        """The careful driver's demand, the MPC's steering towards the home lane's centre."""
+        ego = snap.ego
+        long = self.driver.decide(snap)
+        self._watch.lap("planner")
+        k = np.arange(self._n_p + 1)
+        y_ref = snap.road.lane_centre_m(snap.home_lane)
+        plan = Plan(x_m=ego.x_m + ego.vx_mps * self.dt_s * k, y_m=np.full(k.size, y_ref),
+                    yaw_rad=np.zeros(k.size), target_speed_mps=long.target_speed_mps, mode=LK,
+                    target_lane=snap.home_lane)
+        steer, mpc_debug = self.mpc.update(ego, plan)
+        self._watch.lap("mpc")
+        ax, ay = self.model.accelerations(ego, steer)
+        return Decision(steer_rad=steer, ax_mps2=ax, ay_mps2=ay, ref_x_m=float(plan.x_m[1]),
+                        ref_y_m=y_ref, target_speed_mps=long.target_speed_mps, mode=LK,
+                        accel_demand_mps2=long.accel_mps2, mpc_status=mpc_debug.status,
+                        mpc_solve_ms=mpc_debug.solve_ms, path_x_m=plan.x_m, path_y_m=plan.y_m,
+                        focus_id=long.hazard_id,
+                        following=long.target_speed_mps < snap.desired_speed_mps,
+                        emergency=long.phase == BRAKE)
+
+
 class SumoDriver:
     """SUMO's own driver models drive the ego (the ``sumo`` baseline), recorded like ours."""
 
     def __init__(self, params: Params, road: Road, watch: Stopwatch) -> None:
         self.road = road
         self.wheelbase_m = params.vehicle.wheelbase_m
+        self.brake_max_mps2 = params.vehicle.brake_max_mps2
         self._watch = watch
+        self._leader = ""  # SUMO's leader of the ego after the last step
 
     def decide(self, snap: Snapshot) -> Decision:
         """Estimates from SUMO's motion (the bridge's finite differences): kinematic steering from
-        the yaw rate, a_y = v r."""
+        the yaw rate, a_y = v r; the focus vehicle is SUMO's leader of the ego (following while in
+        lane keeping and below the desired speed)."""
         ego = snap.ego
         ay = ego.vx_mps * ego.yaw_rate_rps
         steer = math.atan(self.wheelbase_m * ego.yaw_rate_rps / max(ego.vx_mps, 1.0))
         lane = self.road.lane_of(ego.y_m)
         mode = LC if abs(ego.y_m - self.road.lane_centre_m(lane)) > _LC_OFFSET_M else LK
+        following = bool(self._leader) and mode == LK and ego.vx_mps < snap.desired_speed_mps
         return Decision(steer_rad=steer, ax_mps2=ego.ax_mps2, ay_mps2=ay, ref_x_m=math.nan,
-                        ref_y_m=math.nan, target_speed_mps=snap.desired_speed_mps, mode=mode)
+                        ref_y_m=math.nan, target_speed_mps=snap.desired_speed_mps, mode=mode,
+                        focus_id=self._leader, following=following,
+                        emergency=ego.ax_mps2 <= -self.brake_max_mps2)
 
     def advance(self, ego: EgoState, decision: Decision, bridge: SumoBridge) -> EgoState:
         """SUMO steps and moves the ego itself."""
         bridge.step()
         self._watch.lap("sumo_step")
+        self._leader = bridge.ego_leader() or ""
         return bridge.ego_state_from_sumo()
 
 
@@ -106,5 +182,7 @@ def make_driver(params: Params, planner_kind: str, road: Road, dt_s: float,
     """The driver for a scenario's ``planner.kind``."""
     if planner_kind == "sumo":
         return SumoDriver(params, road, watch)
+    if planner_kind == "careful_driver":
+        return CarefulStackDriver(params, dt_s, watch)
     return StackDriver(params, planner_kind, dt_s, watch)
 
