@@ -233,8 +233,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--planners", help="comma-separated planner kinds (default: all four)")
     p.add_argument("--families", help="comma-separated families (default: all)")
     p.add_argument("--out", type=Path, help="output directory (default results/catalogue/)")
-    p.add_argument("--executor", choices=("local", "dask"), default="local",
-                   help="local process pool (default) or Dask")
+    p.add_argument("--executor", choices=("local", "dask"),
+                   help="local process pool (default; Dask with --address)")
     p.add_argument("--workers", type=_at_least_one, help="worker processes")
     p.add_argument("--address", help="a running Dask scheduler, e.g. tcp://host:8786")
     p.add_argument("--resume", action="store_true", help="run only the episodes not yet done")

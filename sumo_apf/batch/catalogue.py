@@ -159,15 +159,15 @@ def summarize(rows: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
 
 
 def run_catalogue(out_dir: Path, planners: Sequence[str] | None = None,
-                  families: Sequence[str] | None = None, executor: str = "local",
+                  families: Sequence[str] | None = None, executor: str | None = None,
                   workers: int | None = None, address: str | None = None, resume: bool = False,
                   quick: bool = False, timeout_s: float | None = None) -> CatalogueResult:
     """Runs the catalogue (module docstring); outputs are staged and committed together, as a
     sweep's."""
     chosen = _names("--planners", planners, PLANNERS)
     fams = load_families(families)
-    if address is not None and executor == "local":
-        executor = "dask"
+    if executor is None:  # an address alone means Dask, as for sweeps
+        executor = "dask" if address is not None else "local"
     spec = ExecutorSpec(executor, workers, address,
                         timeout_s if timeout_s is not None else DEFAULT_TIMEOUT_S)
     out_dir = Path(out_dir)
