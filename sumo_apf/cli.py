@@ -61,6 +61,20 @@ def _check_seed(seed: int) -> None:
         raise InputError(f"--seed: {seed} is not in 0..{MAX_SEED}")
 
 
+def _sumo_output_kinds(text: str | None) -> tuple[str, ...]:
+    """``--sumo-output fcd,ssm,collisions`` as a tuple of known kinds (empty when absent)."""
+    if not text:
+        return ()
+    from sumo_apf.sim.bridge import SUMO_OUTPUT_FILES
+
+    kinds = tuple(dict.fromkeys(k.strip() for k in text.split(",")))
+    unknown = [k for k in kinds if k not in SUMO_OUTPUT_FILES]
+    if unknown:
+        raise InputError(f"--sumo-output: {unknown[0]!r} is not one of "
+                         f"{', '.join(SUMO_OUTPUT_FILES)}")
+    return kinds
+
+
 def _default_out(path: Path) -> Path:
     return Path("results") / path.stem
 
@@ -115,6 +129,7 @@ def _cmd_scenario(args: argparse.Namespace) -> int:
     from sumo_apf.sim.episode import run_episode
     from sumo_apf.io.scenario import load_scenario
 
+    kinds = _sumo_output_kinds(args.sumo_output)
     scenario = load_scenario(args.file, _overrides(args.set))
     _check_seed(args.seed)
     if args.animate is not None:
@@ -124,7 +139,7 @@ def _cmd_scenario(args: argparse.Namespace) -> int:
             raise InputError(f"--animate-fps: {args.animate_fps} is not a rate > 0 (frames/s)")
     out = _out_dir(args, ("trajectory.csv", "actors.csv", "metrics.csv"))
     row = run_episode(scenario, args.seed, out_dir=out, plots=not args.no_plots,
-                      timeout_s=args.timeout)
+                      timeout_s=args.timeout, sumo_outputs=kinds)
     print(f"{scenario.name}: status {row['status']}"
           + (f" ({row['error']})" if row["error"] else "")
           + f", collision {row['collision']}, min TTC {row['min_ttc_s']} s -> {out}")
@@ -143,10 +158,10 @@ def _cmd_gui(args: argparse.Namespace) -> int:
     from sumo_apf.sim.gui_view import GuiView
     from sumo_apf.io.scenario import load_scenario
 
+    _check_display()
     scenario = load_scenario(args.file, _overrides(args.set))
     _check_seed(args.seed)
     view = GuiView(_gui_options(args))
-    _check_display()
     row = run_episode(scenario, args.seed, gui=True, view=view)
     if row["status"] == "error":
         print(f"sumo-apf: error: gui: {row['error']}", file=sys.stderr)
@@ -181,9 +196,10 @@ def _gui_options(args: argparse.Namespace):
 def _cmd_sweep(args: argparse.Namespace) -> int:
     from sumo_apf.batch.sweep import OUTPUT_NAMES, run_sweep
 
+    kinds = _sumo_output_kinds(args.sumo_output)
     out = _out_dir(args, OUTPUT_NAMES)
     result = run_sweep(args.file, out, args.executor, args.workers, args.address, args.resume,
-                       args.timeout)
+                       args.timeout, sumo_outputs=kinds)
     print(result)
     return 0
 
@@ -242,6 +258,10 @@ def build_parser() -> argparse.ArgumentParser:
         p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                        help="override a parameter or scenario key by its dotted name")
 
+    def sumo_output_arg(p: argparse.ArgumentParser, where: str) -> None:
+        p.add_argument("--sumo-output", metavar="LIST",
+                       help=f"SUMO's own XML outputs, any of fcd,ssm,collisions ({where})")
+
     p = sub.add_parser("scenario", help="run one episode headless")
     episode_args(p)
     p.add_argument("--out", type=Path, help="output directory (default results/<file stem>/)")
@@ -252,6 +272,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="also write an animation of the episode (MP4 needs ffmpeg)")
     p.add_argument("--animate-fps", type=float, default=10.0, metavar="FPS",
                    help="frames per second of simulated time (default 10; played at real time)")
+    sumo_output_arg(p, "DIR/fcd.xml, DIR/ssm.xml, DIR/collisions.xml")
     p.set_defaults(run=_cmd_scenario)
 
     p = sub.add_parser("gui", help="watch the episode live in sumo-gui")
@@ -283,6 +304,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--timeout", type=_positive_seconds, metavar="S",
                    help="wall-clock budget of each episode (default: the file's "
                         "executor.timeout_s, else 1800)")
+    sumo_output_arg(p, "one folder per episode under DIR/sumo/")
     p.set_defaults(run=_cmd_sweep)
 
     p = sub.add_parser("catalogue", help="run the built-in test catalogue (Euro NCAP AEB C2C, "
@@ -290,8 +312,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--planners", help="comma-separated planner kinds (default: all four)")
     p.add_argument("--families", help="comma-separated families (default: all)")
     p.add_argument("--out", type=Path, help="output directory (default results/catalogue/)")
-    p.add_argument("--executor", choices=("local", "dask"), default="local",
-                   help="local process pool (default) or Dask")
+    p.add_argument("--executor", choices=("local", "dask"),
+                   help="local process pool (default; Dask with --address)")
     p.add_argument("--workers", type=_at_least_one, help="worker processes")
     p.add_argument("--address", help="a running Dask scheduler, e.g. tcp://host:8786")
     p.add_argument("--resume", action="store_true", help="run only the episodes not yet done")

@@ -3,24 +3,30 @@
 A sweep file (CONTRACT.md, "Sweep file") names a scenario, seeds (``n`` -> 0..n-1, or a list),
 ``[axes]`` (dotted key -> list of values; the grid is their product, in file order, the last axis
 varying fastest) and an ``[executor]``. One episode = (axis point, seed): the worker loads the
-scenario with the point's overrides and runs it on libsumo (no per-episode files).
+scenario with the point's overrides and runs it on libsumo (no per-episode files, except SUMO's
+own XML outputs when asked for: ``DIR/sumo/<key=value,...,seed=N>/``).
 
 Everything is checked before anything is written: the file's keys and types, every axis key
 (``is_valid_key``), every axis point (the scenario is loaded with its overrides), the seeds and the
 executor. Any failure is an :class:`InputError` naming the file and the key.
 
-Outputs in the out dir (default ``results/<sweep file stem>/``):
+Outputs in the out dir (default ``results/<sweep file stem>/``), staged in ``DIR/.partial/`` and
+moved into DIR as a set when complete (report.commit_outputs), so a killed rerun leaves DIR's
+previous outputs as they were:
 - ``episodes.csv``: axis columns, then ``METRICS_COLUMNS``. A row is appended (one write + fsync)
-  as each episode finishes, so a killed sweep keeps every finished episode; at the end the file
-  is rewritten (atomically) in grid order, seeds ascending within a point, so two runs of the same
-  sweep give identical files apart from ``wall_time_s``. Without ``resume`` an existing
-  episodes.csv is replaced (the sweep starts fresh); with ``resume`` its rows are kept and only the
-  (axis point, seed) pairs missing from it are run (error rows count as done: delete them to
-  re-run them). Rows of pairs that are not in the grid (an edited sweep file) are kept at the end
-  and left out of the summary; a duplicated pair keeps its first row.
+  to the staged file as each episode finishes, so a killed sweep keeps every finished episode; at
+  the end the file is rewritten (atomically) in grid order, seeds ascending within a point, so two
+  runs of the same sweep give identical files apart from ``wall_time_s``. Without ``resume`` the
+  sweep starts fresh; with ``resume`` it continues a killed run's staged rows, else DIR's, and
+  runs only the (axis point, seed) pairs missing from them (error rows count as done: delete them
+  to re-run them). Rows of pairs that are not in the grid (an edited sweep file) are kept at the
+  end and left out of the summary; a duplicated pair keeps its first row.
+- ``fingerprint.json`` (:mod:`sumo_apf.io.fingerprint`): the resolved inputs; ``resume`` refuses
+  rows whose inputs differ, and damaged rows.
 - ``summary.csv`` (:mod:`sumo_apf.analysis.summary`) and figures (:mod:`sumo_apf.analysis.sweep_plots`).
-An episode that raises, or whose worker process dies, becomes a status ``error`` row with a
-one-line reason; the sweep goes on.
+- ``run_info.csv``: the package's and SUMO's versions and the run's facts.
+An episode that raises, overruns its wall-clock budget (``[executor] timeout_s``), or whose worker
+process dies becomes a status ``error`` row with a one-line reason; the sweep goes on.
 """
 from __future__ import annotations
 
@@ -45,6 +51,7 @@ from sumo_apf.batch.executors import (DEFAULT_TIMEOUT_S, EXECUTOR_KINDS, Executo
                                       open_executor)
 from sumo_apf.analysis.metrics import METRIC_NAMES, METRICS_COLUMNS, error_row
 from sumo_apf.sim.episode import run_episode
+from sumo_apf.sim.run_info import write_run_info
 from sumo_apf.io.scenario import MAX_SEED, check_one_line, is_valid_key, load_scenario
 
 #: Documented bounds of a sweep (README, "Failures: what is guaranteed"): outside them, exit 2.
@@ -87,6 +94,8 @@ class EpisodeTask:
     scenario_name: str
     planner: str
     timeout_s: float | None = None
+    sumo_outputs: tuple[str, ...] = ()  # SUMO's own XML outputs, written into sumo_dir
+    sumo_dir: Path | None = None
 
 
 @dataclass(frozen=True)
@@ -253,20 +262,30 @@ def run_task(task: EpisodeTask) -> dict[str, Any]:
     try:
         with _EPISODE_LOCK:
             scenario = load_scenario(task.scenario_path, dict(task.overrides))
-            return run_episode(scenario, task.seed, None, plots=False, timeout_s=task.timeout_s)
+            return run_episode(scenario, task.seed, None, plots=False, timeout_s=task.timeout_s,
+                               sumo_outputs=task.sumo_outputs, sumo_dir=task.sumo_dir)
     except Exception as e:  # an episode's failure is a result row; the sweep goes on
         return error_row(task.scenario_name, task.planner, task.seed, e)
 
 
-def tasks_of(sweep: Sweep, timeout_s: float | None = None
-             ) -> list[tuple[tuple[tuple[str, ...], int], EpisodeTask]]:
-    """Every ((axis cells, seed), task) of the grid, in grid order, seeds ascending."""
+def episode_folder(axis_keys: Sequence[str], cells: Sequence[str], seed: int) -> str:
+    """The folder name of one episode's SUMO outputs: ``key=value,...,seed=N``."""
+    parts = [f"{k}={c}" for k, c in zip(axis_keys, cells)] + [f"seed={seed}"]
+    return ",".join(parts).replace("/", "_").replace("\\", "_")
+
+
+def tasks_of(sweep: Sweep, timeout_s: float | None = None, sumo_outputs: tuple[str, ...] = (),
+             out_dir: Path | None = None) -> list[tuple[tuple[tuple[str, ...], int], EpisodeTask]]:
+    """Every ((axis cells, seed), task) of the grid, in grid order, seeds ascending; with
+    ``sumo_outputs``, each episode writes them into ``out_dir/sumo/<episode folder>/``."""
     out = []
     for point, (scenario_name, planner) in zip(sweep.points, sweep.labels):
         cells = tuple(cell(v) for v in point)
         for seed in sorted(sweep.seeds):
+            sumo_dir = (out_dir.resolve() / "sumo" / episode_folder(sweep.axis_keys, cells, seed)
+                        if sumo_outputs and out_dir is not None else None)
             task = EpisodeTask(sweep.scenario_path, tuple(zip(sweep.axis_keys, point)), seed,
-                               scenario_name, planner, timeout_s)
+                               scenario_name, planner, timeout_s, sumo_outputs, sumo_dir)
             out.append(((cells, seed), task))
     return out
 
@@ -386,14 +405,16 @@ def stream_episodes(name: str, keys: Sequence[str],
 
 def run_sweep(sweep_path: Path, out_dir: Path | None = None, executor: str | None = None,
               workers: int | None = None, address: str | None = None,
-              resume: bool = False, timeout_s: float | None = None) -> SweepResult:
-    """Run a sweep file (arguments override its ``[executor]``); see the module docstring."""
+              resume: bool = False, timeout_s: float | None = None,
+              sumo_outputs: tuple[str, ...] = ()) -> SweepResult:
+    """Run a sweep file (arguments override its ``[executor]``); see the module docstring.
+    ``sumo_outputs``: SUMO's own XML outputs of every episode run, under ``out_dir/sumo/``."""
     sweep = load_sweep(Path(sweep_path))
     spec = resolve_executor(sweep.executor, executor, workers, address, timeout_s)
     out_dir = Path(out_dir) if out_dir is not None else Path("results") / Path(sweep_path).stem
     report.check_out_dir(out_dir, "output directory", OUTPUT_NAMES)
     inputs = fingerprint.of_sweep(sweep.path, sweep.scenario_path)
-    pairs = tasks_of(sweep, spec.timeout_s)
+    pairs = tasks_of(sweep, spec.timeout_s, sumo_outputs, out_dir)
     staging, rows, n_run = stream_episodes(sweep.name, sweep.axis_keys, pairs, out_dir, spec,
                                            resume, inputs)
     points = [tuple(cell(v) for v in p) for p in sweep.points]
@@ -401,6 +422,8 @@ def run_sweep(sweep_path: Path, out_dir: Path | None = None, executor: str | Non
     report.write_csv(staging / "summary.csv",
                      summary.summary_columns(sweep.axis_keys, METRIC_NAMES), summary_rows)
     figures = [out_dir / f.name for f in sweep_plots.plot_sweep(summary_rows, sweep.axes, staging)]
+    write_run_info(staging, sweep_file=Path(sweep_path).resolve(), seeds=len(sweep.seeds),
+                   executor=spec.kind, sumo_outputs=",".join(sumo_outputs))
     report.commit_outputs(out_dir)
     grid = {pair for pair, _ in pairs}
     in_grid = [r for r in rows if _pair(r, sweep.axis_keys) in grid]

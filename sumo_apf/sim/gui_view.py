@@ -34,6 +34,7 @@ import traci
 
 from sumo_apf.manoeuvre import COLOURS, FOCUS_COLOUR, PATH_COLOUR
 from sumo_apf.sim.drivers import Decision
+from sumo_apf.sim.sensing import sense
 from sumo_apf.snapshot import Road
 from sumo_apf.vehicle.state import EgoState
 
@@ -182,7 +183,7 @@ class GuiView:
         SUMO draws it); a single point where there is none."""
         shape = [(0.0, 0.0)]
         if decision.focus_id and math.isfinite(decision.focus_range_m):
-            ob = next((o for o in self._bridge.obstacles() if o.id == decision.focus_id), None)
+            ob = next((o for o in sense(self._bridge).obstacles if o.id == decision.focus_id), None)
             if ob is not None:
                 cx, cy = ob.x_m + ob.vx_mps * self._dt, ob.y_m + ob.vy_mps * self._dt
                 r = decision.focus_range_m
