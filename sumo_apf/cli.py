@@ -15,6 +15,7 @@ from typing import Any, Sequence
 
 from sumo_apf.errors import InputError
 from sumo_apf.params import parse_value
+from sumo_apf.threads import use_one_thread
 
 
 #: exit status when the reader of our output went away (128 + SIGPIPE, as a shell reports it)
@@ -334,6 +335,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of ``sumo-apf``."""
+    use_one_thread()  # before anything imports numpy (sumo_apf/threads.py)
     try:
         args = build_parser().parse_args(argv)
         code = args.run(args)

@@ -1,10 +1,17 @@
 """``sumo-apf bench``: what the co-simulation costs, measured against SUMO itself (CONTRACT.md's
 bench.csv figures), plus a per-component profile of one step.
 
-- closed loop vs bare SUMO: the bench scenario (random_overtake at >= 1200 veh/h/lane) with our
-  stack and with ``planner.kind = "sumo"``, same seed, interleaved (closed, bare, closed, bare, ...)
-  so drift of the machine's speed hits both alike; per-step time = loop time / steps, medians.
+- closed loop vs bare SUMO: the bench scenario (random_overtake) at 1200 veh/h/lane (the contract's
+  figures) and at 300, with our stack and with ``planner.kind = "sumo"``, same seed, interleaved
+  (closed, bare, closed, bare, ...) so drift of the machine's speed hits both alike; per-step
+  time = loop time / steps, medians; the per-component profile of both densities.
 - MPC: solve time per step and solved fraction, from the closed-loop episodes.
+- start-up: a new ``sumo-apf scenario`` process until SUMO's first step has run.
+- a 60 s episode in traffic, whole ``sumo-apf scenario`` processes: ours over the SUMO-driven ego.
+- throughput: episodes per hour on one core (the density sweep's episodes, one of each axis
+  point) and the catalogue's ``--quick`` grid in cases per second.
+- SUMO's own step with and without the sublane model, the SSM device and the context
+  subscription (:mod:`sumo_apf.batch.sumo_step_cost`).
 - fuzzy: the compiled surface vs scikit-fuzzy's ``compute()`` at random points.
 - sweep: the same small sweep on 1 and on 2 worker processes.
 - memory: a worker's RSS before and after many consecutive episodes (libsumo start/close).
@@ -14,6 +21,8 @@ from __future__ import annotations
 import os
 import resource
 import statistics
+import subprocess
+import sys
 import tempfile
 import textwrap
 import time
@@ -26,11 +35,15 @@ from sumo_apf.io import report
 from sumo_apf.control.fuzzy_pid import compare_surrogate
 from sumo_apf.sim.episode import simulate
 from sumo_apf.data import data_file
-from sumo_apf.io.scenario import Scenario, load_scenario, with_planner
+from sumo_apf.io.scenario import PLANNERS, Scenario, load_scenario, with_planner
 
 BENCH_SCENARIO = data_file("bench_overtake.toml")
 BENCH_COLUMNS = ("figure", "value", "unit", "note")
 COMPONENTS = ("sense", "safety", "planner", "mpc", "fuzzy_pid", "record", "dynamics", "sumo_step")
+STACK = ("planner", "mpc", "fuzzy_pid", "dynamics")  # our stack: what the ego costs beyond SUMO
+DENSITIES_VPH = (1200, 300)  # veh/h/lane of the closed-loop comparison (1200: the contract's)
+SWEEP_DENSITIES_VPH = (300, 600, 900, 1200)  # the density sweep's axis (experiments/sweeps)
+SWEEP_PLANNERS = ("improved_apf", "classic_apf", "sumo")
 
 
 @dataclass(frozen=True)
@@ -42,53 +55,177 @@ class BenchSize:
     sweep_seeds: int
     sweep_duration_s: float
     rss_episodes: int
+    long_duration_s: float        # the whole-process episode (60 s in the full bench)
+    process_repeats: int          # new processes per start-up / whole-process figure
+    catalogue_families: tuple[str, ...] | None  # of the --quick grid (None: all)
 
 
 FULL = BenchSize(repeats=5, duration_s=20.0, fuzzy_points=1000, sweep_seeds=16,
-                 sweep_duration_s=20.0, rss_episodes=100)
+                 sweep_duration_s=20.0, rss_episodes=100, long_duration_s=60.0,
+                 process_repeats=3, catalogue_families=None)
 QUICK = BenchSize(repeats=2, duration_s=10.0, fuzzy_points=1000, sweep_seeds=4,
-                  sweep_duration_s=10.0, rss_episodes=10)
+                  sweep_duration_s=10.0, rss_episodes=10, long_duration_s=5.0,
+                  process_repeats=1, catalogue_families=("ccrs",))
 
 
-def bench_scenario(duration_s: float) -> Scenario:
-    """The bench's load: the randomized overtake at 1200 veh/h/lane (the packaged copy)."""
-    return load_scenario(BENCH_SCENARIO, {"duration_s": duration_s})
+def bench_scenario(duration_s: float, flow_vph_per_lane: float = 1200) -> Scenario:
+    """The bench's load: the randomized overtake (the packaged copy) at 1200 veh/h/lane or
+    another density."""
+    return load_scenario(BENCH_SCENARIO, {"duration_s": duration_s,
+                                          "traffic.flow_vph_per_lane": flow_vph_per_lane})
 
 
 def closed_loop_rows(size: BenchSize, seed: int = 0) -> tuple[list[tuple], dict[str, float]]:
-    """Interleaved closed-loop and bare-SUMO episodes: step costs, MPC figures, the profile."""
-    ours = bench_scenario(size.duration_s)
-    bare = with_planner(ours, "sumo")
-    step_ms = {"ours": [], "bare": []}
-    profile_s: dict[str, float] = {}
+    """Interleaved closed-loop and bare-SUMO episodes at each density: step costs, MPC figures,
+    the per-component profile (us per step; keys ``k`` at 1200 veh/h/lane, ``k_300`` at 300)."""
+    rows: list[tuple] = []
+    per_step_us: dict[str, float] = {}
     solve_ms: list[np.ndarray] = []
     solved: list[np.ndarray] = []
-    steps = 0
-    for _ in range(size.repeats):
-        for label, scenario in (("ours", ours), ("bare", bare)):
-            prof: dict[str, float] = {}
-            result = simulate(scenario, seed, keep_tables=True, profile_s=prof)
-            n = len(result.trajectory["time_s"])
-            step_ms[label].append(1e3 * sum(prof.values()) / n)
-            if label == "ours":
-                steps += n
-                for k, v in prof.items():
-                    profile_s[k] = profile_s.get(k, 0.0) + v
-                solve_ms.append(np.asarray(result.trajectory["mpc_solve_ms"], dtype=float))
-                solved.append(np.array([s == "solved" for s in result.trajectory["mpc_status"]]))
-    ours_ms, bare_ms = statistics.median(step_ms["ours"]), statistics.median(step_ms["bare"])
+    for flow in DENSITIES_VPH:
+        ours = bench_scenario(size.duration_s, flow)
+        bare = with_planner(ours, "sumo")
+        step_ms: dict[str, list[float]] = {"ours": [], "bare": []}
+        profile_s: dict[str, float] = {}
+        steps = 0
+        for _ in range(size.repeats):
+            for label, scenario in (("ours", ours), ("bare", bare)):
+                prof: dict[str, float] = {}
+                result = simulate(scenario, seed, keep_tables=True, profile_s=prof)
+                n = len(result.trajectory["time_s"])
+                step_ms[label].append(1e3 * sum(prof.values()) / n)
+                if label == "ours":
+                    steps += n
+                    for k, v in prof.items():
+                        profile_s[k] = profile_s.get(k, 0.0) + v
+                    solve_ms.append(np.asarray(result.trajectory["mpc_solve_ms"], dtype=float))
+                    solved.append(np.array([s == "solved" for s in result.trajectory["mpc_status"]]))
+        ours_ms, bare_ms = statistics.median(step_ms["ours"]), statistics.median(step_ms["bare"])
+        note = (f"{size.repeats} interleaved episodes each, {size.duration_s:g} s, seed {seed}, "
+                f"{flow} veh/h/lane")
+        tail = "" if flow == 1200 else f"_{flow}"
+        if flow == 1200:
+            rows += [("closed_loop_step_ms", ours_ms, "ms", note),
+                     ("bare_sumo_step_ms", bare_ms, "ms", note + "; ego driven by SUMO"),
+                     ("closed_loop_over_bare_sumo", ours_ms / bare_ms, "ratio", "medians of one run")]
+        else:
+            rows += [(f"closed_loop_step_ms{tail}", ours_ms, "ms", note),
+                     (f"bare_sumo_step_ms{tail}", bare_ms, "ms", note + "; ego driven by SUMO")]
+        rows.append((f"closed_loop_over_bare_sumo_{flow}", ours_ms / bare_ms, "ratio",
+                     "medians of one run"))
+        profile = {k: 1e6 * profile_s.get(k, 0.0) / steps for k in COMPONENTS}
+        profile["stack"] = sum(profile[k] for k in STACK)
+        per_step_us.update({f"{k}{tail}": v for k, v in profile.items()})
     all_solve = np.concatenate(solve_ms)
-    note = f"{size.repeats} interleaved episodes each, {size.duration_s:g} s, seed {seed}, 1200 veh/h/lane"
-    rows = [
-        ("closed_loop_step_ms", ours_ms, "ms", note),
-        ("bare_sumo_step_ms", bare_ms, "ms", note + "; ego driven by SUMO"),
-        ("closed_loop_over_bare_sumo", ours_ms / bare_ms, "ratio", "medians of one run"),
-        ("mpc_solve_ms_median", float(np.median(all_solve)), "ms", f"{all_solve.size} closed-loop steps"),
-        ("mpc_solve_ms_p99", float(np.percentile(all_solve, 99)), "ms", f"{all_solve.size} closed-loop steps"),
+    where = f"{all_solve.size} closed-loop steps, both densities"
+    rows += [
+        ("mpc_solve_ms_median", float(np.median(all_solve)), "ms", where),
+        ("mpc_solve_ms_p99", float(np.percentile(all_solve, 99)), "ms", where),
         ("mpc_solved_fraction", float(np.concatenate(solved).mean()), "fraction", "OSQP status solved"),
     ]
-    per_step_us = {k: 1e6 * profile_s.get(k, 0.0) / steps for k in COMPONENTS}
     return rows, per_step_us
+
+
+#: A child process: ``sumo-apf scenario ARGS``, printing the wall clock (time.time) once SUMO's
+#: first step has run, then leaving at once.
+_FIRST_STEP_PROBE = textwrap.dedent("""
+    import os, sys, time
+    from sumo_apf.sim.bridge import SumoBridge
+    step = SumoBridge.step
+    def probe(self):
+        step(self)
+        print(repr(time.time()), flush=True)
+        os._exit(0)
+    SumoBridge.step = probe
+    from sumo_apf.cli import main
+    sys.exit(main(sys.argv[1:]))
+""")
+
+
+def _scenario_args(scenario_file: Path, out: Path, overrides: dict[str, object]) -> list[str]:
+    """``sumo-apf scenario`` arguments (no figures)."""
+    sets = [a for k, v in overrides.items() for a in ("--set", f"{k}={v}")]
+    return ["scenario", str(scenario_file), "--no-plots", "--out", str(out), *sets]
+
+
+def _clean_env() -> dict[str, str]:
+    """This process's environment without the BLAS thread settings (the command sets its own)."""
+    from sumo_apf.threads import ONE_THREAD_ENV
+
+    return {k: v for k, v in os.environ.items() if k not in ONE_THREAD_ENV}
+
+
+def startup_rows(size: BenchSize) -> list[tuple]:
+    """Seconds from launching ``sumo-apf scenario`` (the interpreter included) to the end of
+    SUMO's first step: imports, the scenario, SUMO's start, the traffic, the first step."""
+    times = []
+    with tempfile.TemporaryDirectory() as tmp:
+        args = _scenario_args(BENCH_SCENARIO, Path(tmp) / "out", {})
+        for _ in range(size.process_repeats):
+            t0 = time.time()
+            out = subprocess.run([sys.executable, "-c", _FIRST_STEP_PROBE, *args], check=True,
+                                 capture_output=True, text=True, env=_clean_env())
+            times.append(float(out.stdout.strip().splitlines()[-1]) - t0)
+    return [("startup_s", statistics.median(times), "s",
+             f"median of {len(times)} new processes, sumo-apf scenario to SUMO's first step")]
+
+
+def long_episode_rows(size: BenchSize) -> list[tuple]:
+    """Whole ``sumo-apf scenario`` processes of one long episode in traffic (1200 veh/h/lane):
+    ours over the SUMO-driven ego, interleaved, medians."""
+    walls: dict[str, list[float]] = {"improved_apf": [], "sumo": []}
+    with tempfile.TemporaryDirectory() as tmp:
+        for k in range(size.process_repeats):
+            for kind in walls:
+                args = _scenario_args(BENCH_SCENARIO, Path(tmp) / f"{kind}{k}",
+                                      {"duration_s": size.long_duration_s, "planner.kind": kind})
+                t0 = time.perf_counter()
+                subprocess.run([sys.executable, "-m", "sumo_apf.cli", *args], check=True,
+                               capture_output=True, env=_clean_env())
+                walls[kind].append(time.perf_counter() - t0)
+    ours, bare = statistics.median(walls["improved_apf"]), statistics.median(walls["sumo"])
+    return [("long_episode_over_sumo_ego", ours / bare, "ratio",
+             f"{size.long_duration_s:g} s episode at 1200 veh/h/lane, whole sumo-apf scenario "
+             f"process (--no-plots), medians of {size.process_repeats}: ours {ours:.2f} s, "
+             f"SUMO-driven ego {bare:.2f} s")]
+
+
+def throughput_rows(size: BenchSize) -> list[tuple]:
+    """Episodes per hour on one core (one episode of every axis point of the density sweep, in
+    this process) and the catalogue's --quick grid in cases per second (its own local pool)."""
+    from sumo_apf.batch.catalogue import run_catalogue
+
+    walls = []
+    for flow in SWEEP_DENSITIES_VPH:
+        for kind in SWEEP_PLANNERS:
+            t0 = time.perf_counter()
+            simulate(with_planner(bench_scenario(size.duration_s, flow), kind), 0,
+                     keep_tables=False)
+            walls.append(time.perf_counter() - t0)
+    per_hour = 3600.0 / statistics.mean(walls)
+    families = size.catalogue_families
+    with tempfile.TemporaryDirectory() as tmp:
+        t0 = time.perf_counter()
+        result = run_catalogue(Path(tmp) / "catalogue", families=families, quick=True)
+        wall = time.perf_counter() - t0
+    which = "all families" if families is None else ", ".join(families)
+    return [("episodes_per_hour_per_core", per_hour, "episodes/h",
+             f"density sweep's episode ({size.duration_s:g} s), one of each of "
+             f"{len(walls)} axis points, one process"),
+            ("catalogue_cases_per_s", result.n_episodes / wall, "cases/s",
+             f"sumo-apf catalogue --quick ({which}; {result.n_episodes} cases of "
+             f"{len(PLANNERS)} planners, {os.cpu_count()} workers, {wall:.1f} s with figures)")]
+
+
+def sumo_step_rows(size: BenchSize) -> list[tuple]:
+    """SUMO's own step under the co-simulation's settings, each switched off in turn."""
+    from sumo_apf.batch.sumo_step_cost import sumo_step_costs_us
+
+    scenario = with_planner(bench_scenario(size.duration_s), "sumo")
+    costs = sumo_step_costs_us(scenario, repeats=max(1, size.repeats // 2))
+    note = (f"simulationStep alone, bench scenario (1200 veh/h/lane, SUMO-driven ego), "
+            f"{size.duration_s:g} s")
+    return [(f"sumo_step_{name}_us", v, "us/step", note) for name, v in costs.items()]
 
 
 def fuzzy_rows(size: BenchSize) -> list[tuple]:
@@ -153,8 +290,12 @@ def run_bench(quick: bool, out_dir: Path) -> list[tuple]:
     """Every figure; prints a table and writes ``out_dir/bench.csv``."""
     size = QUICK if quick else FULL
     loop, per_step_us = closed_loop_rows(size)
-    rows = loop + fuzzy_rows(size) + sweep_rows(size) + memory_rows(size)
-    rows += [(f"profile_{k}_us", v, "us/step", "closed loop, per step") for k, v in per_step_us.items()]
+    rows = loop + fuzzy_rows(size) + startup_rows(size) + long_episode_rows(size)
+    rows += throughput_rows(size) + sumo_step_rows(size) + sweep_rows(size) + memory_rows(size)
+    rows += [(f"profile_{k}_us", v, "us/step", "closed loop, per step" + (
+        " (planner + mpc + fuzzy_pid + dynamics)" if k.startswith("stack") else "")
+        + (", 300 veh/h/lane" if k.endswith("_300") else ", 1200 veh/h/lane"))
+        for k, v in per_step_us.items()]
     report.write_csv(out_dir / "bench.csv", BENCH_COLUMNS,
                      [dict(zip(BENCH_COLUMNS, r)) for r in rows])
     width = max(len(r[0]) for r in rows)

@@ -37,11 +37,11 @@ from dataclasses import dataclass
 from typing import Any, Protocol
 
 from sumo_apf.errors import InputError
+from sumo_apf.threads import ONE_THREAD_ENV
 
 EXECUTOR_KINDS: tuple[str, ...] = ("local", "dask")
-#: One BLAS/OpenMP thread per worker process (what Dask's nanny sets for its workers too): the
-#: episode's small matrices gain nothing from threads, and N workers x N threads oversubscribe.
-_WORKER_ENV = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
+#: One BLAS/OpenMP thread per worker process (sumo_apf/threads.py)
+_WORKER_ENV = ONE_THREAD_ENV
 #: The default per-episode wall-clock budget (s) and its documented bound
 DEFAULT_TIMEOUT_S = 1800.0
 MAX_TIMEOUT_S = 86400.0

@@ -14,6 +14,9 @@ from sumo_apf.analysis.footprint import half_extents
 from sumo_apf.snapshot import Obstacle, Road
 
 
+_LAST_CONVERTED: list = []  # [obstacles tuple, its ObstacleArrays] of the last ObstacleArrays.of
+
+
 @dataclass(frozen=True)
 class ObstacleArrays:
     """Column arrays (shape (n,)) of the obstacles' centre, velocity, heading, size and mass, and the
@@ -33,11 +36,18 @@ class ObstacleArrays:
 
     @classmethod
     def of(cls, obstacles: tuple[Obstacle, ...]) -> ObstacleArrays:
-        """The arrays of a snapshot's obstacles."""
+        """The arrays of a snapshot's obstacles. The last tuple converted is remembered (by
+        identity: tuples of frozen obstacles do not change), so the episode's sensing and the
+        planner, which see the same tuple each step, convert it once."""
+        last = _LAST_CONVERTED
+        if last and last[0] is obstacles:
+            return last[1]
         rows = np.array([(o.x_m, o.y_m, o.vx_mps, o.vy_mps, o.yaw_rad, o.length_m, o.width_m, o.mass_kg)
                          for o in obstacles], dtype=float).reshape(len(obstacles), 8)
         cols = rows.T
-        return cls(*cols, *half_extents(cols[4], cols[5], cols[6]))
+        arrays = cls(*cols, *half_extents(cols[4], cols[5], cols[6]))
+        _LAST_CONVERTED[:] = (obstacles, arrays)
+        return arrays
 
     @property
     def n(self) -> int:

@@ -91,11 +91,13 @@ class ImprovedField:
         |v| of (31) (0: out of range) and the goal ahead of (x, y) on the target lane."""
         apf = self._model.params.apf
         goal_ahead = attraction.goal_ahead_m(apf, desired_speed_mps)
-        road_y, gain_of, attract = self.road_force_y, attraction.attraction_gain, attraction.attraction
+        road_y, k_attg, k_attv = self.road_force_y, apf.k_attg, apf.k_attv
 
         def local_force(x_m: float, y_m: float, coupling: float) -> tuple[float, float]:
-            fx, fy = attract(x_m, y_m, x_m + goal_ahead, goal_y_m, gain_of(apf, coupling))
-            return fx, fy + road_y(y_m)
+            # attraction.attraction(x, y, x + goal_ahead, goal_y, attraction_gain(apf, coupling)),
+            # written out: the path roll-out calls it N_p times per pass
+            gain = k_attg + k_attv * coupling                                  # eq (31)
+            return gain * ((x_m + goal_ahead) - x_m), gain * (goal_y_m - y_m) + road_y(y_m)
 
         return local_force
 

@@ -280,6 +280,15 @@ def _contact_since(before: tuple[tuple, dict[str, int], tuple], ego_box: tuple,
         return False
     i0 = np.array([ids0[v] for v in common])
     i1 = np.array([ids[v] for v in common])
+    # Nobody can have touched the ego if every centre ends farther from the ego's than both
+    # half-diagonals plus both displacements (each footprint stays in its circle; the centres
+    # move linearly): then the sampled test is skipped, with the same (False) answer.
+    x0, y0, x1, y1 = others0[0][i0], others0[1][i0], others[0][i1], others[1][i1]
+    reach = (0.5 * np.hypot(others[3][i1], others[4][i1]) + np.hypot(x1 - x0, y1 - y0)
+             + 0.5 * math.hypot(ego_box[3], ego_box[4])
+             + math.hypot(ego_box[0] - box0[0], ego_box[1] - box0[1]))
+    if not (np.hypot(x1 - ego_box[0], y1 - ego_box[1]) <= reach).any():
+        return False
     return bool(footprint.swept_contact(box0, ego_box, tuple(a[i0] for a in others0),
                                         tuple(a[i1] for a in others), resolution_m).any())
 

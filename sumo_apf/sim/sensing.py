@@ -65,4 +65,5 @@ def sense(bridge: SumoBridge, ego_leader: bool = False) -> Sensed:
         obstacles.append(Obstacle(vid, cx, cy, speed * math.cos(yaw), speed * math.sin(yaw),
                                   length, row.width_m, mass, yaw, decel))
     leader = (bridge.ego_leader() or "") if ego_leader else ""
-    return Sensed(tuple(rows), tuple(obstacles), ObstacleArrays.of(tuple(obstacles)), ego, leader)
+    seen = tuple(obstacles)  # one tuple: the planner's ObstacleArrays.of(seen) reuses the arrays
+    return Sensed(tuple(rows), seen, ObstacleArrays.of(seen), ego, leader)

@@ -1,0 +1,102 @@
+"""What SUMO's own step costs (``simulationStep`` alone, nothing of ours around it) under the
+settings the co-simulation uses, each switched off in turn: the sublane model
+(``--lateral-resolution``), the ego's SSM device (vType param ``has.ssm.device``) and the ego's
+context subscription. The load: the bench scenario with the ego driven by SUMO, so that the
+variants' traffic is comparable step by step (same seed, same inserted vehicles).
+
+The variants are made by editing the command line of :func:`sumo_apf.sim.bridge.sumo_command`
+(a measurement, not a supported configuration: without the sublane model or the SSM device the
+co-simulation's results change, see the README's benchmark section).
+"""
+from __future__ import annotations
+
+import contextlib
+import re
+import statistics
+import tempfile
+import time
+from pathlib import Path
+from typing import Callable, Iterator
+
+import numpy as np
+
+from sumo_apf.io.scenario import Scenario
+from sumo_apf.sim import bridge as bridge_module
+from sumo_apf.sim.bridge import BridgeConfig, SumoBridge
+from sumo_apf.sim.episode import EGO_ID, _setup
+from sumo_apf.sim.network import VTYPES_FILE, load_network
+
+#: variant -> (sublane model, SSM device, context subscription)
+VARIANTS: dict[str, tuple[bool, bool, bool]] = {
+    "all": (True, True, True),
+    "no_sublane": (False, True, True),
+    "no_ssm": (True, False, True),
+    "no_subscription": (True, True, False),
+    "none": (False, False, False),
+}
+
+
+def _option(cmd: list[str], name: str, value: str) -> list[str]:
+    """``cmd`` with the value of option ``name`` replaced (SUMO rejects an option given twice)."""
+    i = cmd.index(name)
+    return cmd[:i + 1] + [value] + cmd[i + 2:]
+
+
+@contextlib.contextmanager
+def _command_edited(edit: Callable[[list[str]], list[str]]) -> Iterator[None]:
+    """SumoBridge starts SUMO with ``edit(sumo_command(config))`` while inside."""
+    original = bridge_module.sumo_command
+    bridge_module.sumo_command = lambda config: edit(original(config))
+    try:
+        yield
+    finally:
+        bridge_module.sumo_command = original
+
+
+def _edit(sublane: bool, ssm: bool, tmp: Path) -> Callable[[list[str]], list[str]]:
+    """The command-line edit of one variant (the SSM device off: a copy of the vTypes without
+    ``has.ssm.device``)."""
+    vtypes = tmp / "vtypes_no_ssm.rou.xml"
+    vtypes.write_text(re.sub(r'\s*<param key="has\.ssm\.device"[^>]*/>', "",
+                             VTYPES_FILE.read_text()))
+
+    def edit(cmd: list[str]) -> list[str]:
+        if not sublane:
+            cmd = _option(cmd, "--lateral-resolution", "-1")
+        if not ssm:
+            routes = cmd[cmd.index("--route-files") + 1]
+            cmd = _option(cmd, "--route-files", routes.replace(str(VTYPES_FILE), str(vtypes)))
+        return cmd
+
+    return edit
+
+
+def _step_us(scenario: Scenario, seed: int, subscription: bool) -> float:
+    """Mean wall time (us) of one ``simulationStep`` over the scenario's steps."""
+    params = scenario.params
+    config = BridgeConfig.from_params(params, scenario.step_s, seed)
+    rng = np.random.default_rng(seed)
+    with SumoBridge(config) as bridge:
+        _setup(bridge, scenario, rng, load_network().road)
+        api = bridge.connection
+        if not subscription:
+            api.vehicle.unsubscribeContext(EGO_ID, bridge_module.tc.CMD_GET_VEHICLE_VARIABLE,
+                                           params.sim.context_range_m)
+        total = 0.0
+        for _ in range(scenario.n_steps):
+            t0 = time.perf_counter()
+            api.simulationStep()
+            total += time.perf_counter() - t0
+    return 1e6 * total / scenario.n_steps
+
+
+def sumo_step_costs_us(scenario: Scenario, repeats: int, seed: int = 0) -> dict[str, float]:
+    """Median step cost (us) of every variant, interleaved over ``repeats`` rounds; ``scenario``
+    must have ``planner.kind = "sumo"``."""
+    costs: dict[str, list[float]] = {name: [] for name in VARIANTS}
+    with tempfile.TemporaryDirectory() as tmp:
+        for _ in range(repeats):
+            for name, (sublane, ssm, subscription) in VARIANTS.items():
+                with _command_edited(_edit(sublane, ssm, Path(tmp))):
+                    costs[name].append(_step_us(scenario, seed, subscription))
+    return {name: statistics.median(v) for name, v in costs.items()}
