@@ -9,6 +9,11 @@ CONTRACT_FIGURES = {
     "closed_loop_step_ms", "bare_sumo_step_ms", "closed_loop_over_bare_sumo", "mpc_solve_ms_median",
     "mpc_solve_ms_p99", "mpc_solved_fraction", "fuzzy_surrogate_us", "fuzzy_skfuzzy_us",
     "fuzzy_speedup", "fuzzy_max_abs_error", "sweep_speedup_2_workers"}
+SECOND_ROUND_FIGURES = {
+    "closed_loop_over_bare_sumo_300", "closed_loop_over_bare_sumo_1200", "startup_s",
+    "episodes_per_hour_per_core", "catalogue_cases_per_s", "long_episode_over_sumo_ego",
+    "profile_stack_us", "profile_stack_300_us", "sumo_step_all_us", "sumo_step_no_sublane_us",
+    "sumo_step_no_ssm_us", "sumo_step_no_subscription_us", "sumo_step_none_us"}
 
 
 def test_quick_bench_writes_every_figure(tmp_path, capsys):
@@ -18,6 +23,11 @@ def test_quick_bench_writes_every_figure(tmp_path, capsys):
     assert list(rows[0]) == ["figure", "value", "unit", "note"]
     values = {r["figure"]: float(r["value"]) for r in rows}
     assert CONTRACT_FIGURES <= set(values)
+    assert SECOND_ROUND_FIGURES <= set(values)
+    assert values["closed_loop_over_bare_sumo"] == values["closed_loop_over_bare_sumo_1200"]
+    assert values["profile_stack_us"] == sum(values[f"profile_{k}_us"] for k in (
+        "planner", "mpc", "fuzzy_pid", "dynamics"))
+    assert all(values[k] > 0 for k in SECOND_ROUND_FIGURES)
     assert all(math.isfinite(v) for v in values.values())
     assert values["closed_loop_step_ms"] > 0 and values["bare_sumo_step_ms"] > 0
     assert 0.0 <= values["mpc_solved_fraction"] <= 1.0

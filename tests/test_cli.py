@@ -179,3 +179,27 @@ def test_version_names_ours_and_sumos(capsys):
     assert done.value.code == 0
     out = capsys.readouterr().out
     assert f"sumo-apf {version('sumo-apf')}" in out and f"SUMO {version('libsumo')}" in out
+
+
+def test_cli_runs_numpy_on_one_blas_thread():
+    """The command line sets one BLAS/OpenMP thread before numpy loads (as the sweep's workers
+    have): a process that ran ``main`` and then imported numpy has no BLAS threads besides its
+    own; an explicit setting of the user wins."""
+    import os
+    import subprocess
+    import sys
+
+    from sumo_apf.threads import ONE_THREAD_ENV
+
+    code = ("import os, sys; from sumo_apf.cli import main; main(['params']); import numpy; "
+            "numpy.ones((64, 64)) @ numpy.ones((64, 64)); "
+            "print(os.environ['OPENBLAS_NUM_THREADS'], len(os.listdir('/proc/self/task')), "
+            "file=sys.stderr)")
+    env = {k: v for k, v in os.environ.items() if k not in ONE_THREAD_ENV}
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env,
+                         check=True)
+    assert out.stderr.split() == ["1", "1"]
+    env["OPENBLAS_NUM_THREADS"] = "2"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env,
+                         check=True)
+    assert out.stderr.split()[0] == "2"

@@ -224,7 +224,6 @@ class LateralMpc:
         self._ax[self._ax_soft] = (self._g_ext.ravel()[self._ax_soft_src]   # eq (40)
                                    * self._ax_soft_scale)
         self._model_vx = vx
-        self._ax_changed = True
 
     def _predict(self, ego: EgoState) -> tuple[np.ndarray, np.ndarray]:
         """Free response (N_p, 4) of [phi, beta, a_y, Y] over the horizon (the last steering
@@ -276,11 +275,8 @@ class LateralMpc:
                                warm_starting=True, polishing=False,
                                max_iter=self.params.mpc.max_iter, eps_abs=1e-3, eps_rel=1e-3,
                                adaptive_rho_interval=25, check_termination=5)
-        elif self._ax_changed:                                   # a new model (_discretise)
-            self._solver.update(q=self._q, l=self._l, u=self._u, Px=px, Ax=self._ax)
         else:
-            self._solver.update(q=self._q, l=self._l, u=self._u, Px=px)
-        self._ax_changed = False
+            self._solver.update(q=self._q, l=self._l, u=self._u, Px=px, Ax=self._ax)
         res = self._solver.solve(raise_error=False)
         status = str(res.info.status)
         solved = res.info.status_val == osqp.SolverStatus.OSQP_SOLVED
