@@ -1,0 +1,70 @@
+"""The improved APF's avoidance envelope in real SUMO episodes: what braking or a free lane can
+avoid is avoided (a stationary or slow car ahead, a far car in the free lane), ordinary following
+stays within ISO 15622's comfort limits, and the ego keeps a margin to the road's edge."""
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from sumo_apf.io.scenario import load_scenario
+from sumo_apf.sim.episode import simulate
+
+SCENARIOS = Path(__file__).resolve().parents[2] / "experiments" / "scenarios"
+LANE_W_M, N_LANES, EGO_L_M, EGO_W_M = 3.75, 2, 4.5, 1.8
+
+
+def run(name: str, overrides=None, seed: int = 0):
+    return simulate(load_scenario(SCENARIOS / f"{name}.toml", overrides), seed)
+
+
+def edge_margin_m(t) -> float:
+    """The smallest distance of the ego's footprint to the road's outer edges (y = +-3.75 m)."""
+    yaw = np.radians(t["yaw_deg"])
+    half_y = 0.5 * (EGO_L_M * np.abs(np.sin(yaw)) + EGO_W_M * np.abs(np.cos(yaw)))
+    y = np.asarray(t["y_m"])
+    half_road = 0.5 * N_LANES * LANE_W_M
+    return float(np.min(np.minimum(half_road - (y + half_y), (y - half_y) + half_road)))
+
+
+@pytest.mark.parametrize("ego_kmh", [72.0, 108.0])
+def test_a_stationary_car_with_the_left_lane_free_is_passed(ego_kmh):
+    r = run("scenario1", {"actors.OB.speed_kmh": 0.0, "actors.OB.offset_m": 120.0,
+                          "ego.speed_kmh": ego_kmh, "duration_s": 10.0})
+    assert r.row["collision"] == 0, r.row
+    assert r.row["lane_changes"] >= 1
+
+
+def test_a_car_at_12_kmh_is_passed_without_contact():
+    r = run("scenario1", {"actors.OB.speed_kmh": 12.0})
+    assert r.row["collision"] == 0, r.row
+    assert r.row["min_ttc_s"] >= 1.0
+
+
+def test_a_far_car_in_the_free_lane_does_not_block_the_overtake():
+    r = run("far_car_free_lane")
+    t = r.trajectory
+    assert r.row["collision"] == 0 and r.row["lane_changes"] >= 1
+    start = int(np.argmax(np.array(t["mode"]) == "LC"))
+    assert t["time_s"][start] < 3.0                 # as in Scenario 1 (LC at ~1.3 s), not after F leaves
+    assert min(t["speed_mps"]) > 15.0               # it overtakes, it does not follow OB at 10 m/s
+
+
+def test_scenario2_follows_within_the_acc_comfort_limits():
+    r = run("scenario2")
+    t = r.trajectory
+    assert r.row["collision"] == 0 and r.row["lane_changes"] == 0
+    assert -np.min(t["ax_mps2"]) <= 3.5 + 1e-6      # ISO 15622: deceleration <= 3.5 m/s^2
+    assert np.max(np.abs(t["jerk_mps3"][1:])) <= 10.0
+    assert abs(t["speed_mps"][-1] - 10.0) < 0.5
+
+
+def test_scenario1_clears_ob_with_a_ttc_of_at_least_1_2_s():
+    r = run("scenario1")
+    assert r.row["collision"] == 0 and r.row["lane_changes"] == 2
+    assert r.row["min_ttc_s"] >= 1.2
+
+
+def test_the_ego_keeps_a_margin_to_the_road_edge_when_traffic_passes():
+    r = run("random_overtake", seed=4)
+    assert r.row["collision"] == 0
+    assert edge_margin_m(r.trajectory) >= 0.2
