@@ -44,6 +44,11 @@ class SafetyParams:
                       doc="braking-system delay (Table 1: OCR 'I' read as 1)")
     lc_time_s: float = _p(2.5, "t", "s", "(2),(5)", 0.0, 20.0, True,
                           doc="lane-change duration; not in the paper: 2.5 s gives S3's S_f = 21 m")
+    dl_zero_refuses: int = _p(0, "-", "0/1", "(1)-(6)", 0, 1,
+                              doc="beyond the paper; 1 = the paper's reading: |Delta L| <= d_0 ('Delta "
+                                  "L = 0') refuses the lane change whatever the gap. 0: the gap is "
+                                  "tested against the braking branch of (3)/(6) instead, so a far car "
+                                  "at about the ego's speed does not block an overtake")
 
 
 @dataclass(frozen=True)
@@ -75,12 +80,80 @@ class ApfParams:
     path_ay_max_g: float = _p(0.1, "-", "g", "(32)", 0.0, 1.0, True,
                               doc="lateral-acceleration bound of the planned path; the MPC peaks at "
                                   "~1.6x this, 0.1 g gives the paper's S1 0.16-0.2 g; chosen")
+    threat_speed_cap_mps: float = _p(10.0, "-", "m/s", "(23)", 0.0, 60.0, True,
+                                     doc="beyond the paper: |v| in e^|v| of T_l (23) is capped here, "
+                                         "bounding the threat level at its value of Section V's "
+                                         "closing speed (10 m/s), the range Table 1's lambda was tuned "
+                                         "on (bounded obstacle potentials for highway driving: Wolf & "
+                                         "Burdick, ICRA 2008). 60 = the paper's form")
+    path_fx_repulsion_share: float = _p(0.0, "-", "-", "(32)", 0.0, 1.0,
+                                        doc="beyond the paper: the share of the obstacles' "
+                                            "longitudinal repulsion in the path's direction (the "
+                                            "speed law handles the longitudinal part: the speed "
+                                            "repulsion 'decelerates the ego'), so a large F_x cannot "
+                                            "collapse the lateral motion v F_y/|F|. 1 = the paper's form")
+    lc_lateral_floor: int = _p(1, "-", "0/1", "(32)", 0, 1,
+                               doc="beyond the paper: in LC the path's lateral speed towards the "
+                                   "target lane is at least that of a lane change at the path's "
+                                   "lateral-acceleration bound (accelerate, then brake onto the lane "
+                                   "centre), so the manoeuvre cannot stall on the centreline ridge "
+                                   "(15) or a weak lateral force. 0 = the paper's form")
+    path_ay_urgent_g: float = _p(0.3, "-", "g", "(32)", 0.0, 1.0,
+                                 doc="beyond the paper: the path's lateral-acceleration bound rises "
+                                     "from path_ay_max_g (comfort) up to this when the lane change "
+                                     "must clear the vehicle ahead sooner than the comfort bound "
+                                     "allows (the MPC's own a_y bound stays 0.4 g, eq (40)); "
+                                     "<= path_ay_max_g switches it off")
+    lc_clear_ttc_s: float = _p(1.2, "-", "s", "(32)", 0.0, 10.0,
+                               doc="beyond the paper: the urgency test of path_ay_urgent_g asks the "
+                                   "lane change to clear the closing vehicle ahead this long before "
+                                   "contact (TTC at clearance)")
+    edge_margin_m: float = _p(0.3, "-", "m", "(14)", 0.0, 1.0,
+                              doc="beyond the paper: the planned footprint keeps this from the "
+                                  "road's outer edges (the paper's walls (14) let a passing car push "
+                                  "the ego within cm of the edge). 0 = the paper's form")
     classic_k_att: float = _p(8.0, "k_att", "N/m", "(9),(11)", 0.0, None,
                               doc="classic APF attraction gain (baseline)")
     classic_k_rep: float = _p(5.0e5, "k_rep", "N m^2", "(10),(12)", 0.0, None,
                               doc="classic APF repulsion gain (baseline)")
     classic_rho0_m: float = _p(30.0, "rho_0", "m", "(10),(12)", 0.0, None, True,
                                doc="classic APF fixed influence range (baseline)")
+
+
+@dataclass(frozen=True)
+class SpeedParams:
+    """The longitudinal layers beyond the paper (replacing eq (44)'s step to OB's speed): an ACC
+    following law with a time gap and ISO 15622's comfort limits, a comfort brake for a vehicle the
+    planned footprint would touch, and an emergency brake. Both planners use them."""
+    acc_enabled: int = _p(1, "-", "0/1", "(44)", 0, 1,
+                          doc="1: the target speed is a jerk-limited reference driven by the "
+                              "following law; 0: the paper's eq (44) (a step to OB's speed), the "
+                              "footprint cap at the touched vehicle's speed and no emergency layer")
+    time_gap_s: float = _p(1.8, "T", "s", "-", 0.0, 5.0, True,
+                           doc="desired time gap of the following law (IDM, Treiber et al. 2000); "
+                               "ISO 15622 allows >= 0.8 s, ACC settings span ~1-2.2 s; 1.8 s gives "
+                               "the paper's S2 gap (26 m centre to centre at 36 km/h)")
+    min_gap_m: float = _p(3.0, "s_0", "m", "-", 0.0, 50.0,
+                          doc="standstill gap, bumper to bumper (Table 1's d_0)")
+    accel_mps2: float = _p(1.5, "a", "m/s^2", "-", 0.0, 10.0, True,
+                           doc="IDM maximum acceleration (Treiber et al. 2000: 1-1.5)")
+    comfort_decel_mps2: float = _p(2.0, "b", "m/s^2", "-", 0.0, 10.0, True,
+                                   doc="IDM comfortable deceleration (Treiber et al. 2000: 1.5-2)")
+    decel_max_mps2: float = _p(3.0, "-", "m/s^2", "-", 0.0, 15.0, True,
+                               doc="largest deceleration of the reference in ordinary following: "
+                                   "ISO 15622 ACC allows 3.5 m/s^2 of the vehicle and the fuzzy-PID "
+                                   "overshoots a ramp of its reference by ~15 %")
+    jerk_max_mps3: float = _p(2.5, "-", "m/s^3", "-", 0.0, 50.0, True,
+                              doc="largest jerk of the speed reference in ordinary following (ISO "
+                                  "15622 ACC)")
+    aeb_enabled: int = _p(1, "-", "0/1", "-", 0, 1,
+                          doc="emergency braking (vehicle.brake_max_mps2, the model's tyre/brake "
+                              "limit) when the gap to a vehicle in the ego's path falls to what "
+                              "braking needs; 0: off")
+    aeb_delay_s: float = _p(0.4, "-", "s", "-", 0.0, 5.0,
+                            doc="brake build-up in the emergency test (drive lag 0.3 s + a step)")
+    aeb_margin_m: float = _p(1.0, "-", "m", "-", 0.0, 20.0,
+                             doc="gap left after an emergency stop to the lead's speed")
 
 
 @dataclass(frozen=True)
@@ -189,6 +262,7 @@ class Params:
     """All parameter groups; the group names are the first part of a dotted key."""
     safety: SafetyParams = field(default_factory=SafetyParams)
     apf: ApfParams = field(default_factory=ApfParams)
+    speed: SpeedParams = field(default_factory=SpeedParams)
     vehicle: VehicleParams = field(default_factory=VehicleParams)
     mpc: MpcParams = field(default_factory=MpcParams)
     fuzzy: FuzzyPidParams = field(default_factory=FuzzyPidParams)

@@ -7,22 +7,29 @@ the ego (22)-(28); the leader in the kept lane and whether the ego is in its ran
 decision (see :mod:`sumo_apf.planner.decision`); the target speed (44); the goal on the target lane;
 the path of the resultant (see :mod:`sumo_apf.planner.path`).
 
-One safety rule beyond the paper: where the ego's footprint, moved along the planned path, would touch
-a vehicle ahead (predicted at constant velocity), the target speed is capped at that vehicle's speed
-and the path is planned again at the capped speed (a lane change that has not yet cleared a slower
-vehicle does not rear-end it).
+Beyond the paper, each behind a parameter that switches it off:
 
-Parameters not in the paper: the path limits ``apf.path_heading_max_deg`` and ``apf.path_ay_max_g``
-(:class:`sumo_apf.planner.path.PathLimits`).
+- The longitudinal layers of :mod:`sumo_apf.planner.speed_reference` (``speed.acc_enabled``): the
+  target speed follows the leader of (44) with a time gap inside ISO 15622's comfort limits, brakes
+  comfortably for a vehicle the planned footprint would touch, and brakes fully where the gap to a
+  vehicle in the ego's path is what braking needs and steering cannot clear it (in LK; in LC where
+  clearing it laterally would need more than ``apf.path_ay_urgent_g``). The path is rolled out at
+  the reference's current acceleration. Off: (44)'s step, and the target capped at the speed of a
+  vehicle the planned footprint would touch (the path planned again at the capped speed).
+- An urgency-scaled lateral bound: in LC the path's lateral-acceleration bound is what clearing the
+  vehicle ahead before contact needs, between ``apf.path_ay_max_g`` and ``apf.path_ay_urgent_g``.
+- The path options of :class:`sumo_apf.planner.path.PathLimits` and the edge margin
+  ``apf.edge_margin_m``.
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
 
 from sumo_apf.analysis.footprint import half_extents
-from sumo_apf.params import Params
+from sumo_apf.params import G_MPS2, Params
 from sumo_apf.planner import attraction
 from sumo_apf.planner.decision import (
     DecisionInputs,
@@ -32,12 +39,26 @@ from sumo_apf.planner.decision import (
     target_speed_mps,
 )
 from sumo_apf.planner.lane_check import NO_LANE, LaneSpacing, lane_spacing
-from sumo_apf.planner.obstacles import ObstacleArrays, touched_ahead
+from sumo_apf.planner.obstacles import ObstacleArrays, bumper_gaps_m, lateral_overlap, touched_ahead
 from sumo_apf.planner.path import PathLimits, drivable_band_m, roll_out, speed_profile
-from sumo_apf.planner.plan import LK, Plan
+from sumo_apf.planner.plan import LC, LK, Plan
 from sumo_apf.planner.resultant import ImprovedField, ObstacleModel, ObstacleTerms
 from sumo_apf.planner.safety_distance import braking_distance_m
+from sumo_apf.planner.speed_reference import Lead, SpeedReference, leads
 from sumo_apf.snapshot import Snapshot
+
+LATERAL_CLEARANCE_M = 0.2  # lateral room the urgency test asks for beyond the footprints' contact
+
+
+def bang_bang_accel_mps2(dy_m: float, move_m: float, t_s: float) -> float:
+    """The acceleration a of a lateral move over ``move_m`` (accelerate at a to half-way, brake at a
+    to the end, from rest) that has covered ``dy_m`` (<= move_m) after ``t_s``."""
+    if dy_m <= 0.0:
+        return 0.0
+    if dy_m <= 0.5 * move_m:
+        return 2.0 * dy_m / (t_s * t_s)
+    root = 2.0 * math.sqrt(move_m) - math.sqrt(2.0 * (move_m - dy_m))
+    return (root / t_s) ** 2
 
 
 class ImprovedApfPlanner:
@@ -52,10 +73,14 @@ class ImprovedApfPlanner:
         self._model = ObstacleModel(params)
         self._t_s = np.arange(params.mpc.n_p + 1) * dt_s  # the path points' times
         self._state: DecisionState | None = None
+        self._speed = SpeedReference(params, dt_s)
+        self._a_ref = 0.0
 
     def reset(self) -> None:
-        """Forget the mode (the next plan starts in LK on the ego's lane)."""
+        """Forget the mode (the next plan starts in LK on the ego's lane) and the speed reference."""
         self._state = None
+        self._speed.reset()
+        self._a_ref = 0.0
 
     def _spacing(self, obs: ObstacleArrays, lane: int | None, snap: Snapshot) -> LaneSpacing:
         """Spacing test of a lane change into ``lane`` now (none: :data:`NO_LANE`)."""
@@ -112,16 +137,74 @@ class ImprovedApfPlanner:
         leader = self._leader(obs, new.lane, snap)
         leader_vx = float(obs.vx_mps[leader]) if leader is not None else v_d
         target = target_speed_mps(new, leader_vx, v_d)                  # eq (44)
-
-        path, t = self._path(field, snap, target)
-        touched = touched_ahead(obs, path.x_m, path.y_m, path.yaw_rad, t, p.vehicle.length_m,
-                                p.vehicle.width_m)
-        cap = float(np.maximum(obs.vx_mps[touched], 0.0).min()) if touched.any() else math.nan
-        if cap < target:                                      # the safety rule beyond the paper
-            target = cap
-            path, t = self._path(field, snap, target)
+        gaps = bumper_gaps_m(obs, self._centre_x_m(snap), snap.ego.yaw_rad, p.vehicle.length_m,
+                             p.vehicle.width_m)
+        ay_need = self._lateral_need_mps2(obs, gaps, snap, new)
+        limits = self._limits
+        if new.mode == LC and ay_need > limits.ay_max_mps2:  # urgency-scaled lateral bound
+            limits = dataclasses.replace(limits, ay_max_mps2=min(ay_need, p.apf.path_ay_urgent_g * G_MPS2))
+        goal_y = road.lane_centre_m(new.lane) if new.mode == LC else math.nan
+        speed_dbg: dict[str, float] = {}
+        if p.speed.acc_enabled:
+            path, t = self._path(field, snap, self._profile_target(snap, v_d), limits, goal_y)
+            touched = touched_ahead(obs, path.x_m, path.y_m, path.yaw_rad, t, p.vehicle.length_m,
+                                    p.vehicle.width_m)
+            follow = Lead(float(gaps[leader]), leader_vx) if leader is not None and new.following else None
+            escape = new.mode == LC and ay_need <= p.apf.path_ay_urgent_g * G_MPS2
+            ahead = (obs.x_m > snap.ego.x_m) & lateral_overlap(obs, snap.ego.y_m, snap.ego.yaw_rad,
+                                                                p.vehicle.length_m, p.vehicle.width_m)
+            in_path = touched if escape else (touched | ahead)
+            target, speed_dbg = self._speed.update(snap.ego.speed_mps, v_d, follow,
+                                                   leads(gaps[touched], obs.vx_mps[touched]),
+                                                   leads(gaps[in_path], obs.vx_mps[in_path]))
+            self._a_ref = speed_dbg["a_ref_mps2"]
+            cap = math.nan
+        else:
+            path, t = self._path(field, snap, target, limits, goal_y)
+            touched = touched_ahead(obs, path.x_m, path.y_m, path.yaw_rad, t, p.vehicle.length_m,
+                                    p.vehicle.width_m)
+            cap = float(np.maximum(obs.vx_mps[touched], 0.0).min()) if touched.any() else math.nan
+            if cap < target:                                  # the footprint cap (paper's form off)
+                target = cap
+                path, t = self._path(field, snap, target, limits, goal_y)
         debug = self._debug(field, now, snap, leader, spacing, new, cap)
+        debug.update(speed_dbg, path_ay_max_mps2=limits.ay_max_mps2, lateral_need_mps2=ay_need)
         return Plan(path.x_m, path.y_m, path.yaw_rad, target, new.mode, new.lane, debug)
+
+    def _centre_x_m(self, snap: Snapshot) -> float:
+        """X of the ego's footprint centre (its CG is ``x_m``)."""
+        return snap.ego.x_m + self._p.vehicle.centre_ahead_of_cg_m * math.cos(snap.ego.yaw_rad)
+
+    def _profile_target(self, snap: Snapshot, v_d: float) -> float:
+        """The speed the path's profile heads for: the reference's acceleration held over the
+        horizon."""
+        horizon_s = float(self._t_s[-1])
+        return min(max(snap.ego.speed_mps + self._a_ref * horizon_s, 0.0), max(v_d, snap.ego.speed_mps))
+
+    def _lateral_need_mps2(self, obs: ObstacleArrays, gaps_m: np.ndarray, snap: Snapshot,
+                           state: DecisionState) -> float:
+        """In LC: the lateral acceleration of the path's lane change (accelerate, then brake onto the
+        target lane's centre) that clears every closing vehicle ahead that overlaps the ego laterally
+        (footprints LATERAL_CLEARANCE_M apart) ``apf.lc_clear_ttc_s`` before contact at the current
+        speeds; 0 in LK or where none closes in; inf where that time has passed."""
+        ego, veh = snap.ego, self._p.vehicle
+        if state.mode != LC or obs.n == 0:
+            return 0.0
+        _, ehy = half_extents(ego.yaw_rad, veh.length_m, veh.width_m)
+        over = (obs.x_m > ego.x_m) & lateral_overlap(obs, ego.y_m, ego.yaw_rad, veh.length_m, veh.width_m)
+        closing = ego.earth_velocity[0] - obs.vx_mps
+        y_goal = snap.road.lane_centre_m(state.lane)
+        toward = 1.0 if y_goal > ego.y_m else -1.0
+        lane_move = abs(y_goal - ego.y_m)
+        vy0 = toward * ego.earth_velocity[1]
+        need = 0.0
+        for j in np.flatnonzero(over & (closing > 0.0)):
+            t = max(float(gaps_m[j]), 0.0) / float(closing[j]) - self._p.apf.lc_clear_ttc_s
+            if t <= 0.0:
+                return math.inf
+            dy = float(ehy + obs.half_y_m[j]) + LATERAL_CLEARANCE_M - toward * (ego.y_m - float(obs.y_m[j]))
+            need = max(need, bang_bang_accel_mps2(min(dy - max(vy0, 0.0) * t, lane_move), lane_move, t))
+        return need
 
     @staticmethod
     def _leader(obs: ObstacleArrays, lane: int, snap: Snapshot) -> int | None:
@@ -129,13 +212,16 @@ class ImprovedApfPlanner:
         front, _ = obs.neighbours(lane, snap.road, snap.ego.x_m)
         return front
 
-    def _path(self, field: ImprovedField, snap: Snapshot, target_mps: float):
-        """The rolled-out path at a target speed and its time stamps."""
+    def _path(self, field: ImprovedField, snap: Snapshot, target_mps: float, limits: PathLimits,
+              goal_y_m: float):
+        """The rolled-out path at a target speed and its time stamps; ``goal_y_m`` the target lane's
+        centre in LC (nan in LK)."""
         p, road, ego = self._p, snap.road, snap.ego
         n = p.mpc.n_p
         speeds = speed_profile(ego.speed_mps, target_mps, n, self._dt, p.vehicle.accel_max_mps2,
                                p.vehicle.brake_max_mps2)
-        path = roll_out(field, ego, speeds, self._dt, drivable_band_m(road, p.vehicle.width_m), self._limits)
+        band = drivable_band_m(road, p.vehicle.width_m, p.apf.edge_margin_m)
+        path = roll_out(field, ego, speeds, self._dt, band, limits, goal_y_m)
         return path, self._t_s
 
     def _debug(self, field: ImprovedField, now: ObstacleTerms, snap: Snapshot, leader: int | None,

@@ -8,7 +8,9 @@ Documented choices:
 - A gap is the longitudinal distance between the centres (Scenario 3's "distance between E and F",
   20 m at the start); a vehicle exactly alongside counts as R.
 - A missing neighbour puts no condition and contributes 0 to S_steer (an empty lane: S_steer = 0).
-- |Delta L| <= d_0 counts as Delta L = 0: no lane change (see :mod:`sumo_apf.planner.safety_distance`).
+- |Delta L| <= d_0 counts as Delta L = 0: the paper's reading refuses the lane change
+  (``safety.dl_zero_refuses = 1``); by default the spacing is then the braking branch of (3)/(6)
+  and the actual gap decides (see :mod:`sumo_apf.planner.safety_distance`).
 """
 from __future__ import annotations
 
@@ -47,14 +49,18 @@ def lane_spacing(obs: ObstacleArrays, lane: int, road: Road, ego_x_m: float, ego
     if front is not None:
         v_f = float(obs.vx_mps[front])
         s_f = safety.front_spacing_m(desired_speed_mps, v_f, p)                    # eq (6)
+        dl2 = safety.front_displacement_gap_m(desired_speed_mps, v_f, p)
+        if safety.dl_is_zero(dl2, p) and not p.dl_zero_refuses:
+            s_f = max(s_f, safety.front_braking_spacing_m(desired_speed_mps, p))
         gap_f = float(obs.x_m[front]) - ego_x_m
-        ok_f = safety.spacing_satisfied(gap_f, s_f, safety.front_displacement_gap_m(
-            desired_speed_mps, v_f, p), p)                                         # eq (4)
+        ok_f = safety.spacing_satisfied(gap_f, s_f, dl2, p)                        # eq (4)
     s_r, gap_r, ok_r = 0.0, math.inf, True
     if rear is not None:
         v_r = float(obs.vx_mps[rear])
         s_r = safety.rear_spacing_m(v_r, ego_vx_mps, p)                            # eq (3)
+        dl1 = safety.rear_displacement_gap_m(v_r, ego_vx_mps, p)
+        if safety.dl_is_zero(dl1, p) and not p.dl_zero_refuses:
+            s_r = max(s_r, safety.rear_braking_spacing_m(v_r, p))
         gap_r = ego_x_m - float(obs.x_m[rear])
-        ok_r = safety.spacing_satisfied(gap_r, s_r, safety.rear_displacement_gap_m(
-            v_r, ego_vx_mps, p), p)                                                # eq (1)
+        ok_r = safety.spacing_satisfied(gap_r, s_r, dl1, p)                        # eq (1)
     return LaneSpacing(s_r, s_f, gap_r, gap_f, ok_f and ok_r)

@@ -80,3 +80,18 @@ def touched_ahead(obs: ObstacleArrays, x_m: np.ndarray, y_m: np.ndarray, yaw_rad
     touch = ((np.abs(ox - x_m[1:, None]) <= ehx + obs.half_x_m)
              & (np.abs(oy - y_m[1:, None]) <= ehy + obs.half_y_m)).any(axis=0)
     return touch & (obs.x_m > x_m[0])
+
+
+def bumper_gaps_m(obs: ObstacleArrays, ego_x_m: float, ego_yaw_rad: float, ego_length_m: float,
+                  ego_width_m: float) -> np.ndarray:
+    """Longitudinal gaps (bounding boxes, along X) from the ego's footprint centred at ``ego_x_m``
+    to each obstacle's, shape (n,); negative where they overlap along X."""
+    ehx, _ = half_extents(ego_yaw_rad, ego_length_m, ego_width_m)
+    return obs.x_m - obs.half_x_m - (ego_x_m + ehx)
+
+
+def lateral_overlap(obs: ObstacleArrays, ego_y_m: float, ego_yaw_rad: float, ego_length_m: float,
+                    ego_width_m: float) -> np.ndarray:
+    """Mask of the obstacles whose bounding box overlaps the ego's laterally (along Y) now."""
+    _, ehy = half_extents(ego_yaw_rad, ego_length_m, ego_width_m)
+    return np.abs(obs.y_m - ego_y_m) < ehy + obs.half_y_m

@@ -18,6 +18,12 @@ attraction: cheap, strongly Y-dependent), one vectorised over the whole horizon 
 predicted at constant velocity). The obstacle part is evaluated on the previous pass's path: a
 first pass without it, then ``OBSTACLE_PASSES`` passes, each with the obstacle forces of the path
 of the pass before (a Picard iteration; skipped where no obstacle acts on the path).
+
+Beyond the paper (each switchable, see :class:`PathLimits`): the direction may count only a share
+of the obstacles' longitudinal force (``apf.path_fx_repulsion_share``; the paper: all of it); in a
+lane change the lateral speed towards the target lane's centre is at least the braking curve onto
+that centre at the lateral-acceleration bound (``apf.lc_lateral_floor``); the band keeps
+``apf.edge_margin_m`` from the road's edges.
 """
 from __future__ import annotations
 
@@ -49,9 +55,13 @@ class Field(Protocol):
 
 @dataclass(frozen=True)
 class PathLimits:
-    """Bounds of the rolled-out path: heading and lateral acceleration."""
+    """Bounds of the rolled-out path: heading and lateral acceleration; the share of the obstacles'
+    longitudinal force in the path's direction (1: the paper's v F_y / |F|) and whether a lane
+    change has the lateral-speed floor."""
     heading_max_rad: float
     ay_max_mps2: float
+    fx_obstacle_share: float = 1.0
+    lateral_floor: bool = False
 
     @classmethod
     def of(cls, params: Params) -> PathLimits:
@@ -59,13 +69,15 @@ class PathLimits:
         ``apf.path_ay_max_g`` (default 0.1 g: the lateral MPC tracking the path peaks at about 1.6
         times the path's lateral acceleration, so 0.1 g gives the paper's Scenario 1 envelope, 0.2 g
         and 1 deg of steering, in the closed loop)."""
-        return cls(math.radians(params.apf.path_heading_max_deg),
-                   params.apf.path_ay_max_g * G_MPS2)
+        apf = params.apf
+        return cls(math.radians(apf.path_heading_max_deg), apf.path_ay_max_g * G_MPS2,
+                   apf.path_fx_repulsion_share, bool(apf.lc_lateral_floor))
 
 
-def drivable_band_m(road: Road, width_m: float) -> tuple[float, float]:
-    """The lateral positions of a centre whose footprint (heading along the road) is on the road."""
-    return road.y_right_m + 0.5 * width_m, road.y_left_m - 0.5 * width_m
+def drivable_band_m(road: Road, width_m: float, margin_m: float = 0.0) -> tuple[float, float]:
+    """The lateral positions of a centre whose footprint (heading along the road) keeps
+    ``margin_m`` from the road's edges."""
+    return road.y_right_m + 0.5 * width_m + margin_m, road.y_left_m - 0.5 * width_m - margin_m
 
 
 @dataclass(frozen=True)
@@ -95,9 +107,12 @@ def _stopping_speed(room_m: float, dv_mps: float, stop_steps: float) -> float:
 
 def _integrate(field: Field, x0: float, y0: float, vy0: float, speeds: list[float], dt_s: float,
                bounds: tuple[float, float, float, float], fx_obs: list[float], fy_obs: list[float],
-               coupling: list[float]) -> tuple[list[float], list[float], list[float], list[float]]:
-    """One roll-out pass with fixed obstacle forces; returns x, y, vx, vy at points 0..n."""
+               coupling: list[float], fx_share: float, goal_y_m: float
+               ) -> tuple[list[float], list[float], list[float], list[float]]:
+    """One roll-out pass with fixed obstacle forces; returns x, y, vx, vy at points 0..n.
+    ``goal_y_m``: the lane-change floor's target lane centre (nan: no floor)."""
     y_lo, y_hi, sin_max, dvy_max = bounds
+    floor = goal_y_m == goal_y_m
     stop_steps = 2.0 / (dvy_max * dt_s) if dvy_max > 0.0 else math.inf  # 2 / (a dt^2)
     local_force = field.local_force
     x, y, vy = x0, y0, vy0
@@ -105,12 +120,16 @@ def _integrate(field: Field, x0: float, y0: float, vy0: float, speeds: list[floa
     vxs = [math.sqrt(max(speeds[0] * speeds[0] - vy * vy, 0.0))]
     for k in range(len(speeds) - 1):
         fx, fy = local_force(x, y, coupling[k])
-        fx += fx_obs[k]
+        fx += fx_share * fx_obs[k]
         fy += fy_obs[k]                                       # eq (32): the resultant at point k
         v = 0.5 * (speeds[k] + speeds[k + 1])
         f = math.hypot(fx, fy)
         vy_cap = v * sin_max                                  # heading bound
         vy_want = v * fy / f if f > 0.0 else 0.0
+        if floor:                                             # lane change: never slower than the
+            dy = goal_y_m - y                                 # braking curve onto the lane centre
+            vy_floor = min(_stopping_speed(abs(dy), dvy_max, stop_steps), vy_cap)
+            vy_want = max(vy_want, vy_floor) if dy > 0.0 else min(vy_want, -vy_floor)
         vy_want = vy_cap if vy_want > vy_cap else (-vy_cap if vy_want < -vy_cap else vy_want)
         if vy_want > 0.0:                                     # stop before the band's edge ahead
             vy_hi = _stopping_speed(y_hi - y, dvy_max, stop_steps)
@@ -136,22 +155,26 @@ def _integrate(field: Field, x0: float, y0: float, vy0: float, speeds: list[floa
 
 
 def roll_out(field: Field, ego: EgoState, speeds_mps: np.ndarray, dt_s: float,
-             band_m: tuple[float, float], limits: PathLimits) -> Path:
+             band_m: tuple[float, float], limits: PathLimits, lane_change_to_y_m: float = math.nan) -> Path:
     """The path of the resultant force from the ego's pose, eq (32) rolled over the horizon: points
-    0..n for the n + 1 speeds, ``band_m`` the drivable band of :func:`drivable_band_m`."""
+    0..n for the n + 1 speeds, ``band_m`` the drivable band of :func:`drivable_band_m`;
+    ``lane_change_to_y_m`` the target lane's centre of a lane change (the floor of
+    ``limits.lateral_floor``; nan: none)."""
     start = (ego.x_m, ego.y_m, ego.earth_velocity[1])
     n = speeds_mps.shape[0] - 1
     t = np.arange(n + 1) * dt_s
     bounds = (band_m[0], band_m[1], math.sin(limits.heading_max_rad), limits.ay_max_mps2 * dt_s)
     speeds = speeds_mps.tolist()
     zero = [0.0] * (n + 1)
-    xs, ys, vxs, vys = _integrate(field, *start, speeds, dt_s, bounds, zero, zero, zero)
+    goal_y = lane_change_to_y_m if limits.lateral_floor else math.nan
+    extra = (limits.fx_obstacle_share, goal_y)
+    xs, ys, vxs, vys = _integrate(field, *start, speeds, dt_s, bounds, zero, zero, zero, *extra)
     for _ in range(OBSTACLE_PASSES):
         fx, fy, coupling = field.obstacle_force(np.array(xs), np.array(ys), np.array(vxs), np.array(vys), t)
         if not (fx.any() or fy.any() or coupling.any()):
             break
         xs, ys, vxs, vys = _integrate(field, *start, speeds, dt_s, bounds, fx.tolist(), fy.tolist(),
-                                      coupling.tolist())
+                                      coupling.tolist(), *extra)
     vxs, vys = np.array(vxs), np.array(vys)
     yaw = np.where(np.hypot(vxs, vys) > 0.0, np.arctan2(vys, vxs), ego.yaw_rad)
     yaw[0] = ego.yaw_rad

@@ -15,6 +15,12 @@ Conventions and documented choices:
 - The exponent of (23) takes |v| in m/s (Table 1's lambda = 1.18e-8 implies it); it is capped at
   ``THREAT_EXPONENT_CAP`` (|v| = 60 m/s, 216 km/h, beyond any closing speed on the road) to keep the
   force finite in floating point. d is floored at ``MIN_DISTANCE_M`` (coincident centres).
+- Beyond the paper (``apf.threat_speed_cap_mps``, default 10 m/s): the exponent is capped at
+  Section V's closing speed, the range Table 1's lambda was tuned on. Uncapped, T_l grows
+  22000-fold from 10 to 20 m/s and the longitudinal repulsion swamps every other force (a
+  stationary car at 72 km/h: ~2.4e4 N against ~320 N of attraction). A bounded obstacle potential
+  as in Wolf & Burdick, "Artificial potential functions for highway driving with collision
+  avoidance", ICRA 2008. 60 m/s restores the paper's form.
 
 Vectorised: array arguments broadcast. Reference: the paper, Section III, "Improved repulsion".
 """
@@ -29,8 +35,10 @@ MIN_DISTANCE_M = 1e-3       # floor of d in 1/d (numerical guard, not a tunable)
 
 
 def threat_level(d_m, r_m, v_rel_mps, mass_kg, width_m, apf: ApfParams):
-    """T_l = lambda m_ob w_ob e^{|v|} where d < r, else 0, eq (23)."""
-    t = apf.risk_lambda * mass_kg * width_m * np.exp(np.minimum(np.abs(v_rel_mps), THREAT_EXPONENT_CAP))
+    """T_l = lambda m_ob w_ob e^{|v|} where d < r, else 0, eq (23); |v| capped at
+    ``apf.threat_speed_cap_mps`` (module doc)."""
+    cap = min(apf.threat_speed_cap_mps, THREAT_EXPONENT_CAP)
+    t = apf.risk_lambda * mass_kg * width_m * np.exp(np.minimum(np.abs(v_rel_mps), cap))
     return np.where(d_m < r_m, t, 0.0)  # eq (23)
 
 

@@ -15,7 +15,10 @@ Reading of the paper (each a documented choice; the paper is ambiguous here):
   standstill clearance counts as none. A tolerance is needed because (3) and (6) jump at
   Delta L = 0 (S_r from the braking branch, 20.1 m for R at 10 m/s, down to v_r t_0 = 8 m for R
   a little faster than E): a speed controller that settles 0.2 m/s below a neighbour's speed would
-  otherwise change lane in Scenario 2. d_0 = 3 m over t = 2.5 s is 1.2 m/s.
+  otherwise change lane in Scenario 2. d_0 = 3 m over t = 2.5 s is 1.2 m/s. That is the paper's
+  reading, kept behind ``safety.dl_zero_refuses = 1``; by default (0, beyond the paper) the gap is
+  tested against the braking branch of (3)/(6) instead (the larger spacing, what the neighbour
+  needs to stop), so a car 120 m ahead at about the ego's speed does not block an overtake.
 - Speeds are longitudinal speeds, clamped at 0 (no reversing vehicles on the road).
 - (8) is negative where the leader is much faster than the follower (it escapes); it is clamped
   at 0 (no braking distance is needed).
@@ -40,6 +43,12 @@ def rear_spacing_m(v_r_mps: float, v_e_mps: float, p: SafetyParams) -> float:
     dl1 = rear_displacement_gap_m(v_r, v_e_mps, p)
     if dl1 > 0.0:                                           # L_e < L_r: R closes in, eq (3) top
         return dl1 + v_r * p.t0_s
+    return rear_braking_spacing_m(v_r, p)
+
+
+def rear_braking_spacing_m(v_r_mps: float, p: SafetyParams) -> float:
+    """The braking branch of (3): v_r^2 / (2 a_br) + d_0 + v_r t_0."""
+    v_r = max(v_r_mps, 0.0)
     return v_r * v_r / (2.0 * p.a_br_mps2) + p.d0_m + v_r * p.t0_s  # L_e >= L_r, eq (3) bottom
 
 
@@ -54,6 +63,12 @@ def front_spacing_m(v_e_mps: float, v_f_mps: float, p: SafetyParams) -> float:
     dl2 = front_displacement_gap_m(v_e, v_f_mps, p)
     if dl2 > 0.0:                                           # L_f < L_e: E closes in, eq (6) top
         return dl2 + v_e * p.t0_s
+    return front_braking_spacing_m(v_e, p)
+
+
+def front_braking_spacing_m(v_e_mps: float, p: SafetyParams) -> float:
+    """The braking branch of (6): v_e^2 / (2 a_be) + d_0 + v_e t_0."""
+    v_e = max(v_e_mps, 0.0)
     return v_e * v_e / (2.0 * p.a_be_mps2) + p.d0_m + v_e * p.t0_s  # L_f >= L_e, eq (6) bottom
 
 
@@ -62,11 +77,17 @@ def steer_spacing_m(s_r_m: float, s_f_m: float) -> float:
     return max(s_r_m, s_f_m)  # eq (7)
 
 
+def dl_is_zero(delta_l_m: float, p: SafetyParams) -> bool:
+    """|Delta L| <= d_0: the displacement difference counts as zero (module doc)."""
+    return abs(delta_l_m) <= p.d0_m
+
+
 def spacing_satisfied(gap_m: float, spacing_m: float, delta_l_m: float, p: SafetyParams) -> bool:
-    """Conditions (1)/(4): the gap exceeds the spacing, and Delta L is not zero (Section II: with
-    Delta L = 0 "the lane-changing conditions will not be available"); |Delta L| <= d_0 counts as
-    zero."""
-    return gap_m > spacing_m and abs(delta_l_m) > p.d0_m  # eqs (1), (4)
+    """Conditions (1)/(4): the gap exceeds the spacing; with ``safety.dl_zero_refuses`` also Delta L
+    is not zero (Section II: with Delta L = 0 "the lane-changing conditions will not be
+    available"; |Delta L| <= d_0 counts as zero)."""
+    refused = bool(p.dl_zero_refuses) and dl_is_zero(delta_l_m, p)
+    return gap_m > spacing_m and not refused  # eqs (1), (4)
 
 
 def braking_distance_m(v_follow_mps, v_lead_mps, a_follow_mps2, a_lead_mps2, t_t_s):

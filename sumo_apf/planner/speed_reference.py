@@ -1,0 +1,130 @@
+"""The longitudinal layers beyond the paper: the target speed as a jerk-limited reference driven by
+a following law, a comfort brake and an emergency brake (``speed.*`` parameters; both planners).
+
+The paper's eq (44) steps the target speed to OB's the moment the ego enters OB's range while
+following; the fuzzy-PID (k_p0 = 3) then brakes at a_be (5.47 m/s^2, 0.56 g) with jerks of
+15-25 m/s^3 in plain following. Here the fuzzy-PID tracks a reference v_ref that moves at a_ref:
+
+- Following (the LK leader of (44)): the Intelligent Driver Model (Treiber, Hennecke & Helbing,
+  Phys. Rev. E 62, 1805 (2000)) with a time gap T and standstill gap s_0,
+  a = a_max [1 - (v/v_d)^4 - (s*/s)^2], s* = s_0 + v T + v dv / (2 sqrt(a_max b)); otherwise its
+  free-road term a_max [1 - (v/v_d)^4].
+- Comfort brake: a vehicle the planned footprint would touch (a lane change that has not cleared
+  it) asks for the constant deceleration dv^2 / (2 (s - s_0)) that matches its speed at s_0.
+- Both are clipped to ``speed.decel_max_mps2`` (3.0 m/s^2: the fuzzy-PID overshoots a ramp of its
+  reference by ~15 %, so the vehicle stays within ISO 15622's 3.5 m/s^2) and a_ref follows them at
+  <= ``speed.jerk_max_mps3`` (ISO 15622's 2.5 m/s^3).
+- Emergency: where the bumper gap s to a vehicle in the ego's path is no more than what braking at
+  the vehicle's limit needs, dv t_d + dv^2 / (2 a_brake) + margin (t_d the brake build-up), the
+  target drops to 0 and the fuzzy-PID saturates at full braking (vehicle.brake_max_mps2) until the
+  test clears. A TTC below what braking needs, as an AEB does.
+
+v_ref stays within ``REFERENCE_BAND_MPS`` of the measured speed (after an emergency, or where the
+vehicle cannot follow) and at or below the desired speed while accelerating.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from sumo_apf.params import Params
+
+REFERENCE_BAND_MPS = 2.0  # |v_ref - v| bound (keeps the tracker's error small; not a tunable)
+MIN_ROOM_M = 0.5          # floor of s - s_0 in the comfort brake (numerical guard)
+
+
+def idm_accel_mps2(v_mps: float, desired_mps: float, sp, gap_m: float = math.inf,
+                   v_lead_mps: float = 0.0) -> float:
+    """IDM acceleration (Treiber et al. 2000): free-road term, minus the interaction term where a
+    leader is ``gap_m`` ahead (bumper to bumper) at ``v_lead_mps``."""
+    v = max(v_mps, 0.0)
+    free = 1.0 - (v / desired_mps) ** 4 if desired_mps > 0.0 else -1.0
+    if not math.isfinite(gap_m):
+        return sp.accel_mps2 * free
+    s_star = sp.min_gap_m + max(0.0, v * sp.time_gap_s
+                                + v * (v - v_lead_mps) / (2.0 * math.sqrt(sp.accel_mps2 * sp.comfort_decel_mps2)))
+    s = max(gap_m, 1e-3)
+    return sp.accel_mps2 * (free - (s_star / s) ** 2)
+
+
+def comfort_brake_mps2(gap_m: float, v_mps: float, v_lead_mps: float, min_gap_m: float) -> float:
+    """The constant deceleration (negative) that matches the lead's speed at ``min_gap_m``; 0 where
+    not closing."""
+    dv = v_mps - v_lead_mps
+    if dv <= 0.0:
+        return 0.0
+    return -dv * dv / (2.0 * max(gap_m - min_gap_m, MIN_ROOM_M))
+
+
+def braking_needs_m(v_mps: float, v_lead_mps: float, brake_mps2: float, delay_s: float,
+                    margin_m: float) -> float:
+    """The bumper gap an emergency stop to the lead's speed needs: dv t_d + dv^2 / (2 a) + margin;
+    0 where not closing (the lead keeping its speed)."""
+    dv = v_mps - max(v_lead_mps, 0.0)
+    if dv <= 0.0:
+        return 0.0
+    return dv * delay_s + dv * dv / (2.0 * brake_mps2) + margin_m
+
+
+@dataclass(frozen=True)
+class Lead:
+    """A vehicle ahead: bumper-to-bumper gap and speed along the road."""
+    gap_m: float
+    v_mps: float
+
+
+class SpeedReference:
+    """``update(v, desired, follow, touched, in_path) -> (target speed, debug)`` once per period."""
+
+    def __init__(self, params: Params, dt_s: float):
+        self._sp = params.speed
+        self._brake = params.vehicle.brake_max_mps2
+        self._dt = dt_s
+        self.reset()
+
+    def reset(self) -> None:
+        """Forget the reference (the next update starts it at the measured speed)."""
+        self._v_ref: float | None = None
+        self._a_ref = 0.0
+
+    def emergency(self, v_mps: float, in_path: list[Lead]) -> Lead | None:
+        """The vehicle in the path whose gap is within what braking needs (the nearest), or None."""
+        sp = self._sp
+        if not sp.aeb_enabled:
+            return None
+        hits = [c for c in in_path
+                if c.gap_m <= braking_needs_m(v_mps, c.v_mps, self._brake, sp.aeb_delay_s, sp.aeb_margin_m)]
+        return min(hits, key=lambda c: c.gap_m) if hits else None
+
+    def update(self, v_mps: float, desired_mps: float, follow: Lead | None, touched: list[Lead],
+               in_path: list[Lead]) -> tuple[float, dict[str, float]]:
+        """The target speed for the fuzzy-PID this period and the layer's record."""
+        sp, dt = self._sp, self._dt
+        v_ref = v_mps if self._v_ref is None else self._v_ref
+        hit = self.emergency(v_mps, in_path)
+        if hit is not None:                               # full braking, no jerk limit
+            self._a_ref = -self._brake
+            self._v_ref = v_mps
+            return 0.0, {"a_ref_mps2": self._a_ref, "emergency": 1.0, "aeb_gap_m": hit.gap_m}
+        if follow is not None:
+            a = idm_accel_mps2(v_mps, desired_mps, sp, follow.gap_m, follow.v_mps)
+        else:
+            a = idm_accel_mps2(v_mps, desired_mps, sp)
+        for c in touched:
+            a = min(a, comfort_brake_mps2(c.gap_m, v_mps, c.v_mps, sp.min_gap_m))
+        a = min(max(a, -sp.decel_max_mps2), sp.accel_mps2)    # ISO 15622 deceleration limit
+        step = sp.jerk_max_mps3 * dt                          # ISO 15622 jerk limit
+        self._a_ref += min(max(a - self._a_ref, -step), step)
+        v_ref = min(max(v_ref + self._a_ref * dt, v_mps - REFERENCE_BAND_MPS), v_mps + REFERENCE_BAND_MPS)
+        if self._a_ref >= 0.0:
+            v_ref = min(v_ref, max(desired_mps, 0.0))
+        v_ref = max(v_ref, 0.0)
+        self._v_ref = v_ref
+        return v_ref, {"a_ref_mps2": self._a_ref, "emergency": 0.0, "aeb_gap_m": math.nan}
+
+
+def leads(gaps_m: np.ndarray, speeds_mps: np.ndarray) -> list[Lead]:
+    """Leads from arrays of gaps and speeds."""
+    return [Lead(float(g), float(v)) for g, v in zip(gaps_m, speeds_mps)]
