@@ -1,5 +1,6 @@
 """Safety-distance models, eqs (1)-(8), against hand-computed values (Table 1: t_0 = 0.8 s,
 a = 5.47 m/s^2, d_0 = 3 m, T_t = 1 s; lane-change time t = 2.5 s)."""
+import dataclasses
 import numpy as np
 import pytest
 
@@ -50,8 +51,10 @@ def test_eq7_steer_spacing_is_the_larger():
 def test_eq1_eq4_gap_must_exceed_spacing_and_delta_l_must_not_be_zero():
     assert safety.spacing_satisfied(22.0, 21.0, 5.0, P)            # Scenario 3 at t = 3 s
     assert not safety.spacing_satisfied(20.0, 21.0, 5.0, P)        # Scenario 3 at t = 0
-    assert not safety.spacing_satisfied(100.0, 20.14, 0.0, P)      # Delta L = 0: give up the steer
-    assert not safety.spacing_satisfied(100.0, 8.55, 0.55, P)      # |Delta L| <= d_0 counts as zero
+    paper = dataclasses.replace(P, dl_zero_refuses=1)
+    assert not safety.spacing_satisfied(100.0, 20.14, 0.0, paper)  # Delta L = 0: give up the steer
+    assert safety.spacing_satisfied(100.0, 20.14, 0.0, P)           # default: the gap decides
+    assert not safety.spacing_satisfied(100.0, 8.55, 0.55, paper)  # |Delta L| <= d_0 counts as zero
     assert safety.spacing_satisfied(100.0, 20.14, -3.1, P)
 
 

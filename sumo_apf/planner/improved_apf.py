@@ -168,7 +168,8 @@ class ImprovedApfPlanner:
                 target = cap
                 path, t = self._path(field, snap, target, limits, goal_y)
         debug = self._debug(field, now, snap, leader, spacing, new, cap)
-        debug.update(speed_dbg, path_ay_max_mps2=limits.ay_max_mps2, lateral_need_mps2=ay_need)
+        debug.update(speed_dbg, path_ay_max_mps2=limits.ay_max_mps2,
+                     lateral_need_mps2=ay_need if math.isfinite(ay_need) else math.nan)  # nan: too late
         return Plan(path.x_m, path.y_m, path.yaw_rad, target, new.mode, new.lane, debug)
 
     def _centre_x_m(self, snap: Snapshot) -> float:

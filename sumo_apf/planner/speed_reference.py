@@ -20,7 +20,7 @@ following; the fuzzy-PID (k_p0 = 3) then brakes at a_be (5.47 m/s^2, 0.56 g) wit
   test clears. A TTC below what braking needs, as an AEB does.
 
 v_ref stays within ``REFERENCE_BAND_MPS`` of the measured speed (after an emergency, or where the
-vehicle cannot follow) and at or below the desired speed while accelerating.
+vehicle cannot follow) and at or below the desired speed.
 """
 from __future__ import annotations
 
@@ -118,9 +118,7 @@ class SpeedReference:
         step = sp.jerk_max_mps3 * dt                          # ISO 15622 jerk limit
         self._a_ref += min(max(a - self._a_ref, -step), step)
         v_ref = min(max(v_ref + self._a_ref * dt, v_mps - REFERENCE_BAND_MPS), v_mps + REFERENCE_BAND_MPS)
-        if self._a_ref >= 0.0:
-            v_ref = min(v_ref, max(desired_mps, 0.0))
-        v_ref = max(v_ref, 0.0)
+        v_ref = min(max(v_ref, 0.0), max(desired_mps, 0.0))
         self._v_ref = v_ref
         return v_ref, {"a_ref_mps2": self._a_ref, "emergency": 0.0, "aeb_gap_m": math.nan}
 

@@ -24,7 +24,7 @@ def car(id_: str, x_m: float, lane: int, speed_mps: float) -> Obstacle:
 
 SCENARIOS = {
     "S1": (car("OB", 50.0, 0, 10.0),),
-    "S2": (car("OB", 50.0, 0, 10.0), car("F", 0.0, 1, 10.0)),
+    "S2": (car("OB", 50.0, 0, 10.0), car("F", 10.0, 1, 10.0)),  # as scenario2.toml
     "S3": (car("OB", 50.0, 0, 10.0), car("F", 20.0, 1, 18.0)),
 }
 
@@ -49,7 +49,7 @@ def closed_loop(others, duration_s: float):
 
 @pytest.mark.parametrize("name", ["S1", "S3"])
 def test_lane_change_and_return(name):
-    t, x, y, v, steer, ay, lc, ob_x = closed_loop(SCENARIOS[name], 16.0)
+    t, x, y, v, steer, ay, lc, ob_x = closed_loop(SCENARIOS[name], 18.0)
     left = y > 0.0
     assert left.any() and not left[-1]  # went to the left lane and came back
     assert abs(y[-1] - ROAD.lane_centre_m(0)) < 0.3

@@ -24,7 +24,7 @@ def car(id_: str, x_m: float, lane: int, speed_mps: float) -> Obstacle:
 
 
 SCENARIO_1 = (car("OB", 50.0, 0, 10.0),)
-SCENARIO_2 = (car("OB", 50.0, 0, 10.0), car("F", 0.0, 1, 10.0))
+SCENARIO_2 = (car("OB", 50.0, 0, 10.0), car("F", 10.0, 1, 10.0))  # as scenario2.toml
 SCENARIO_3 = (car("OB", 50.0, 0, 10.0), car("F", 20.0, 1, 18.0))
 
 

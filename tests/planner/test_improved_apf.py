@@ -68,17 +68,18 @@ def test_scenario1_keeps_speed_and_a_smooth_moderate_path(s1):
 def test_scenario2_follows_ob_at_its_speed_and_never_leaves_its_lane(s2):
     assert set(s2.mode) == {LK} and np.all(s2.target_lane == 0)
     assert np.all(s2.y_m + 0.9 <= 0.0)                                 # footprint stays in lane 0
-    assert s2.speed_mps[-1] == pytest.approx(10.0, abs=0.01)
-    assert np.all(s2.target_mps[5:] == 10.0)                           # eq (44): v_x = v_ob
+    assert s2.speed_mps[-1] == pytest.approx(10.0, abs=0.1)
+    assert np.all(np.diff(s2.target_mps[:60]) <= 1e-9)                 # the IDM reference settles
+    assert np.abs(np.diff(np.diff(s2.target_mps)) / DT_S ** 2).max() <= 2.5 + 1e-6  # ISO jerk
     gap = s2.others_x_m[:, 0] - s2.x_m
-    assert np.ptp(gap[-60:]) < 0.05 and gap[-1] > 20.0                 # a steady gap
+    assert np.ptp(gap[-60:]) < 0.5 and gap[-1] > 20.0                  # settling to a steady gap
     assert np.all(s2.x_m - s2.others_x_m[:, 1] < S_R_OB)               # E-F always < S_r
 
 
 def test_scenario3_waits_then_changes_lane_then_returns(s3):
     (start, lane), (back, home) = lane_changes(s3)
     assert (lane, home) == (1, 0)
-    assert s3.t_s[start] > 0.5 and np.all(s3.target_mps[2:start] == 10.0)  # decelerates to follow OB
+    assert s3.t_s[start] > 0.5 and np.all(np.diff(s3.target_mps[:start]) <= 1e-9)  # slows behind OB
     gap_f = s3.others_x_m[:, 1] - s3.x_m
     assert gap_f[0] < S_F_F < gap_f[start] and gap_f[start - 1] <= S_F_F     # changes once E-F > S_f
     assert s3.x_m[back] - s3.others_x_m[back, 0] > S_R_OB
@@ -111,9 +112,14 @@ def test_speed_cap_for_a_vehicle_the_footprint_would_touch():
     # a slower car cut in 8 m ahead (bumper gap 3.5 m): the lane change is feasible, but the ego's
     # footprint along the planned path still meets it, so the target speed is capped at its speed
     cut_in = car("C", 8.0, 0, 17.0)
-    plan = ImprovedApfPlanner(P, DT_S).plan(Snapshot(0.0, EgoState(0.0, LANE0_Y_M, 0.0, 20.0), (cut_in,),
-                                                     ROAD, 20.0, 0))
+    snap = Snapshot(0.0, EgoState(0.0, LANE0_Y_M, 0.0, 20.0), (cut_in,), ROAD, 20.0, 0)
+    paper = build_params({"speed.acc_enabled": 0})
+    plan = ImprovedApfPlanner(paper, DT_S).plan(snap)
     assert plan.mode == LC and plan.target_speed_mps == 17.0 and plan.debug["speed_cap_mps"] == 17.0
+    # with the longitudinal layers: the comfort brake, its first step jerk-limited (2.5 m/s^3)
+    plan = ImprovedApfPlanner(P, DT_S).plan(snap)
+    assert plan.debug["a_ref_mps2"] == pytest.approx(-2.5 * DT_S) and plan.target_speed_mps < 20.0
+    assert plan.debug["emergency"] == 0.0  # 3.5 m > 3 * 0.4 + 9 / 10.94 + 1 = 3.02 m
 
 
 SPEED = st.floats(-5.0, 45.0)

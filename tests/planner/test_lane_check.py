@@ -1,5 +1,6 @@
 """Section II's lane-change feasibility test into a lane, eqs (1)-(7), on the paper's scenarios
 (ego at x = 0, 20 m/s, desired speed 20 m/s)."""
+import dataclasses
 import math
 
 import pytest
@@ -17,8 +18,11 @@ def car(x_m, lane, speed_mps):
     return Obstacle("c", x_m, ROAD.lane_centre_m(lane), speed_mps, 0.0, 4.5, 1.8, 1270.0)
 
 
-def check(cars, ego_vx=20.0):
-    return lane_spacing(ObstacleArrays.of(tuple(cars)), 1, ROAD, 0.0, ego_vx, 20.0, P)
+PAPER = dataclasses.replace(P, dl_zero_refuses=1)  # the paper's reading of "Delta L = 0"
+
+
+def check(cars, ego_vx=20.0, p=P):
+    return lane_spacing(ObstacleArrays.of(tuple(cars)), 1, ROAD, 0.0, ego_vx, 20.0, p)
 
 
 def test_empty_lane_is_feasible_with_zero_steer_spacing():
@@ -44,11 +48,23 @@ def test_scenario2_vehicle_alongside_blocks_the_lane_change():
     assert s.s_r_m == pytest.approx(20.1408, abs=1e-4) and not s.feasible
 
 
-def test_rear_vehicle_far_enough_behind_is_feasible_unless_delta_l_is_zero():
-    assert check([car(-25.0, 1, 10.0)]).feasible                  # 25 > 20.14, Delta L_1 = -25
-    assert not check([car(-25.0, 1, 10.0)], ego_vx=10.0).feasible  # same speed: Delta L_1 = 0
+def test_rear_vehicle_far_enough_behind_is_feasible_unless_delta_l_is_zero_in_the_paper_reading():
+    assert check([car(-25.0, 1, 10.0)], p=PAPER).feasible                  # 25 > 20.14, Delta L_1 = -25
+    assert not check([car(-25.0, 1, 10.0)], ego_vx=10.0, p=PAPER).feasible  # same speed: Delta L_1 = 0
     # R 0.2 m/s faster: (3) top branch gives only 0.5 + 8 = 8.5 m, but |Delta L_1| <= d_0
-    assert not check([car(-25.0, 1, 10.0)], ego_vx=9.8).feasible
+    assert not check([car(-25.0, 1, 10.0)], ego_vx=9.8, p=PAPER).feasible
+
+
+def test_delta_l_zero_takes_the_braking_branch_by_default():
+    # R 0.2 m/s faster: S_r = max(8.5, 20.14) = 20.14 m (braking branch of (3)); 25 m is enough
+    s = check([car(-25.0, 1, 10.0)], ego_vx=9.8)
+    assert s.s_r_m == pytest.approx(20.1408, abs=1e-4) and s.feasible
+    assert not check([car(-18.0, 1, 10.0)], ego_vx=9.8).feasible
+    # the far car of far_car_free_lane: F 120 m ahead at 19.44 m/s, E at 20 m/s: Delta L_2 = 1.4 m;
+    # S_f = 400 / 10.94 + 3 + 16 = 55.56 m (braking branch of (6)) < 120 m
+    far = check([car(120.0, 1, 70.0 / 3.6)])
+    assert far.s_f_m == pytest.approx(55.563, abs=1e-3) and far.feasible
+    assert not check([car(120.0, 1, 70.0 / 3.6)], p=PAPER).feasible
 
 
 def test_fast_rear_vehicle_needs_its_closing_distance():

@@ -1,5 +1,6 @@
 """Threat level and improved repulsion, eqs (23)-(28) (Table 1: lambda = 1.18e-8, k_rp = 10,
 k_rv = 12), for a C-class obstacle (1270 kg, 1.8 m wide)."""
+import dataclasses
 import math
 
 import numpy as np
@@ -76,3 +77,10 @@ def test_eq23_to_28_finite_for_any_finite_input_incl_coincident_centres_and_zero
     parts = repulsion_parts(dx, dy, rvx, rvy, r, t, APF)
     assert all(math.isfinite(float(c)) for c in parts)
     assert all(math.isfinite(float(c)) for c in repulsion_parts(0.0, 0.0, 0.0, 0.0, 10.0, 1.0, APF))
+
+
+def test_eq23_threat_level_is_bounded_at_the_cap_unless_the_paper_form_is_asked_for():
+    capped = float(threat_level(20.0, 40.0, 20.0, 1270.0, 1.8, APF))
+    assert capped == pytest.approx(LMW * math.exp(APF.threat_speed_cap_mps))  # 10 m/s by default
+    paper = dataclasses.replace(APF, threat_speed_cap_mps=60.0)
+    assert float(threat_level(20.0, 40.0, 20.0, 1270.0, 1.8, paper)) == pytest.approx(LMW * math.exp(20.0))
