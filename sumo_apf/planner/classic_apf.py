@@ -5,13 +5,17 @@ F_att = k_att rho_g (11), F_rep = k_rep / rho^2 (1/rho - 1/rho_0) away from the 
 field, no safety distances, no decision: the goal is on the home lane's centre (as for the improved
 planner, ``goal_ahead_s`` of desired speed ahead), the mode is always LK.
 
-Target speed (the paper gives none; chosen): the desired speed scaled by the longitudinal force
-balance, v_d * clip(F_x / |F_att|, 0, 1) at the ego. Where the repulsion cancels the attraction
-(the local minimum the paper describes for its Scenario 2) the target speed is 0: the baseline
-stalls. Behind an obstacle that keeps moving the gap then reopens, and it settles following it at the
-gap where the balance gives the obstacle's speed (Scenario 2: about 12 m between centres, no
-overtaking). The path is the same roll-out of the resultant as the improved planner's
-(:mod:`sumo_apf.planner.path`), without its speed cap.
+Speed law (the paper gives none; chosen): the field's speed is the desired speed scaled by the
+longitudinal force balance, v_F = v_d * clip(F_x / |F_att|, 0, 1) at the ego. Where the repulsion
+cancels the attraction (the local minimum the paper describes for its Scenario 2) v_F is 0: the
+baseline stalls. With ``speed.acc_enabled`` (default) v_F is the desired speed of the same
+longitudinal layers as the improved planner's (:mod:`sumo_apf.planner.speed_reference`: the IDM
+free-road term towards v_F inside ISO 15622's limits, the comfort brake for a vehicle the planned
+footprint would touch, the emergency brake for a vehicle in the ego's lane), so a comparison of the
+two planners isolates the field; off, v_F is the target speed itself (the first round's baseline,
+which rear-ends a slower OB in 35-45 % of random_overtake's episodes). The path is the same
+roll-out of the resultant as the improved planner's (:mod:`sumo_apf.planner.path`, with the same
+edge margin); the classic field has no lane-change decision, so it never has the lane-change floor.
 """
 from __future__ import annotations
 
@@ -25,6 +29,7 @@ from sumo_apf.planner.obstacles import ObstacleArrays
 from sumo_apf.planner.path import PathLimits, drivable_band_m, roll_out, speed_profile
 from sumo_apf.planner.plan import LK, Plan
 from sumo_apf.planner.repulsion import MIN_DISTANCE_M
+from sumo_apf.planner.speed_reference import SpeedReference, path_leads
 from sumo_apf.snapshot import Snapshot
 
 
@@ -52,7 +57,7 @@ class ClassicField:
 
     def __init__(self, apf: ApfParams, obs: ObstacleArrays, goal_y_m: float, desired_speed_mps: float):
         self._apf = apf
-        self._obs = obs
+        self.obstacles = obs
         goal_ahead = attraction.goal_ahead_m(apf, desired_speed_mps)
         k_att = apf.classic_k_att
 
@@ -63,7 +68,7 @@ class ClassicField:
 
     def obstacle_force(self, x_m, y_m, vx_mps, vy_mps, t_s):
         """sum_i F_rep^i (12) at the path points (the obstacles predicted at constant velocity)."""
-        ox, oy = self._obs.predicted(np.asarray(t_s, dtype=float))
+        ox, oy = self.obstacles.predicted(np.asarray(t_s, dtype=float))
         fx, fy = repulsive_force(ox - np.asarray(x_m)[:, None], oy - np.asarray(y_m)[:, None],
                                  self._apf.classic_k_rep, self._apf.classic_rho0_m)
         return fx.sum(axis=-1), fy.sum(axis=-1), np.zeros(np.shape(x_m))
@@ -78,9 +83,12 @@ class ClassicApfPlanner:
         self._p = params
         self._dt = dt_s
         self._limits = PathLimits.of(params)
+        self._speed = SpeedReference(params, dt_s)
+        self._horizon_s = params.mpc.n_p * dt_s
 
     def reset(self) -> None:
-        """Nothing to forget (stateless)."""
+        """Forget the speed reference."""
+        self._speed.reset()
 
     def plan(self, snap: Snapshot) -> Plan:
         """The classic APF's path and target speed for one snapshot."""
@@ -94,10 +102,23 @@ class ClassicApfPlanner:
         att = math.hypot(att_x, att_y)
         scale = min(max(f_x / att, 0.0), 1.0) if att > 0.0 else 0.0
         target = v_d * scale
-        n = p.mpc.n_p
-        speeds = speed_profile(ego.speed_mps, target, n, self._dt, p.vehicle.accel_max_mps2,
-                               p.vehicle.brake_max_mps2)
-        path = roll_out(field, ego, speeds, self._dt, drivable_band_m(road, p.vehicle.width_m), self._limits)
+        profile = target
+        if p.speed.acc_enabled:
+            profile = self._speed.profile_target_mps(ego.speed_mps, target, self._horizon_s)
+        path = self._path(field, snap, profile)
         debug = {"F_att_x": att_x, "F_att_y": att_y, "F_rep_x": float(rep_x[0]), "F_rep_y": float(rep_y[0]),
                  "F_x": f_x, "F_y": att_y + float(rep_y[0]), "speed_scale": scale}
+        if p.speed.acc_enabled:
+            touched, in_path = path_leads(field.obstacles, path, np.arange(p.mpc.n_p + 1) * self._dt, ego,
+                                          p.vehicle, lateral_escape=False)
+            target, speed_dbg = self._speed.update(ego.speed_mps, target, None, touched, in_path)
+            debug.update(speed_dbg)
         return Plan(path.x_m, path.y_m, path.yaw_rad, target, LK, snap.home_lane, debug)
+
+    def _path(self, field: ClassicField, snap: Snapshot, target_mps: float):
+        """The rolled-out path at a target speed."""
+        p, ego = self._p, snap.ego
+        speeds = speed_profile(ego.speed_mps, target_mps, p.mpc.n_p, self._dt, p.vehicle.accel_max_mps2,
+                               p.vehicle.brake_max_mps2)
+        band = drivable_band_m(snap.road, p.vehicle.width_m, p.apf.edge_margin_m)
+        return roll_out(field, ego, speeds, self._dt, band, self._limits)

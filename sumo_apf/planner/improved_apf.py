@@ -44,7 +44,7 @@ from sumo_apf.planner.path import PathLimits, drivable_band_m, roll_out, speed_p
 from sumo_apf.planner.plan import LC, LK, Plan
 from sumo_apf.planner.resultant import ImprovedField, ObstacleModel, ObstacleTerms
 from sumo_apf.planner.safety_distance import braking_distance_m
-from sumo_apf.planner.speed_reference import Lead, SpeedReference, leads
+from sumo_apf.planner.speed_reference import Lead, SpeedReference, ego_centre_x_m, path_leads
 from sumo_apf.snapshot import Snapshot
 
 LATERAL_CLEARANCE_M = 0.2  # lateral room the urgency test asks for beyond the footprints' contact
@@ -74,13 +74,11 @@ class ImprovedApfPlanner:
         self._t_s = np.arange(params.mpc.n_p + 1) * dt_s  # the path points' times
         self._state: DecisionState | None = None
         self._speed = SpeedReference(params, dt_s)
-        self._a_ref = 0.0
 
     def reset(self) -> None:
         """Forget the mode (the next plan starts in LK on the ego's lane) and the speed reference."""
         self._state = None
         self._speed.reset()
-        self._a_ref = 0.0
 
     def _spacing(self, obs: ObstacleArrays, lane: int | None, snap: Snapshot) -> LaneSpacing:
         """Spacing test of a lane change into ``lane`` now (none: :data:`NO_LANE`)."""
@@ -137,8 +135,8 @@ class ImprovedApfPlanner:
         leader = self._leader(obs, new.lane, snap)
         leader_vx = float(obs.vx_mps[leader]) if leader is not None else v_d
         target = target_speed_mps(new, leader_vx, v_d)                  # eq (44)
-        gaps = bumper_gaps_m(obs, self._centre_x_m(snap), snap.ego.yaw_rad, p.vehicle.length_m,
-                             p.vehicle.width_m)
+        gaps = bumper_gaps_m(obs, ego_centre_x_m(snap.ego, p.vehicle), snap.ego.yaw_rad,
+                             p.vehicle.length_m, p.vehicle.width_m)
         ay_need = self._lateral_need_mps2(obs, gaps, snap, new)
         limits = self._limits
         if new.mode == LC and ay_need > limits.ay_max_mps2:  # urgency-scaled lateral bound
@@ -146,18 +144,13 @@ class ImprovedApfPlanner:
         goal_y = road.lane_centre_m(new.lane) if new.mode == LC else math.nan
         speed_dbg: dict[str, float] = {}
         if p.speed.acc_enabled:
-            path, t = self._path(field, snap, self._profile_target(snap, v_d), limits, goal_y)
-            touched = touched_ahead(obs, path.x_m, path.y_m, path.yaw_rad, t, p.vehicle.length_m,
-                                    p.vehicle.width_m)
+            horizon_s = float(self._t_s[-1])
+            path, t = self._path(field, snap, self._speed.profile_target_mps(snap.ego.speed_mps, v_d, horizon_s),
+                                 limits, goal_y)
             follow = Lead(float(gaps[leader]), leader_vx) if leader is not None and new.following else None
             escape = new.mode == LC and ay_need <= p.apf.path_ay_urgent_g * G_MPS2
-            ahead = (obs.x_m > snap.ego.x_m) & lateral_overlap(obs, snap.ego.y_m, snap.ego.yaw_rad,
-                                                                p.vehicle.length_m, p.vehicle.width_m)
-            in_path = touched if escape else (touched | ahead)
-            target, speed_dbg = self._speed.update(snap.ego.speed_mps, v_d, follow,
-                                                   leads(gaps[touched], obs.vx_mps[touched]),
-                                                   leads(gaps[in_path], obs.vx_mps[in_path]))
-            self._a_ref = speed_dbg["a_ref_mps2"]
+            touched, in_path = path_leads(obs, path, t, snap.ego, p.vehicle, escape)
+            target, speed_dbg = self._speed.update(snap.ego.speed_mps, v_d, follow, touched, in_path)
             cap = math.nan
         else:
             path, t = self._path(field, snap, target, limits, goal_y)
@@ -171,16 +164,6 @@ class ImprovedApfPlanner:
         debug.update(speed_dbg, path_ay_max_mps2=limits.ay_max_mps2,
                      lateral_need_mps2=ay_need if math.isfinite(ay_need) else math.nan)  # nan: too late
         return Plan(path.x_m, path.y_m, path.yaw_rad, target, new.mode, new.lane, debug)
-
-    def _centre_x_m(self, snap: Snapshot) -> float:
-        """X of the ego's footprint centre (its CG is ``x_m``)."""
-        return snap.ego.x_m + self._p.vehicle.centre_ahead_of_cg_m * math.cos(snap.ego.yaw_rad)
-
-    def _profile_target(self, snap: Snapshot, v_d: float) -> float:
-        """The speed the path's profile heads for: the reference's acceleration held over the
-        horizon."""
-        horizon_s = float(self._t_s[-1])
-        return min(max(snap.ego.speed_mps + self._a_ref * horizon_s, 0.0), max(v_d, snap.ego.speed_mps))
 
     def _lateral_need_mps2(self, obs: ObstacleArrays, gaps_m: np.ndarray, snap: Snapshot,
                            state: DecisionState) -> float:

@@ -29,7 +29,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sumo_apf.params import Params
+from sumo_apf.params import Params, VehicleParams
+from sumo_apf.planner.obstacles import ObstacleArrays, bumper_gaps_m, lateral_overlap, touched_ahead
+from sumo_apf.vehicle.state import EgoState
 
 REFERENCE_BAND_MPS = 2.0  # |v_ref - v| bound (keeps the tracker's error small; not a tunable)
 MIN_ROOM_M = 0.5          # floor of s - s_0 in the comfort brake (numerical guard)
@@ -89,6 +91,11 @@ class SpeedReference:
         self._v_ref: float | None = None
         self._a_ref = 0.0
 
+    def profile_target_mps(self, v_mps: float, desired_mps: float, horizon_s: float) -> float:
+        """The speed a planned path's profile heads for: the reference's acceleration held over the
+        horizon."""
+        return min(max(v_mps + self._a_ref * horizon_s, 0.0), max(desired_mps, v_mps))
+
     def emergency(self, v_mps: float, in_path: list[Lead]) -> Lead | None:
         """The vehicle in the path whose gap is within what braking needs (the nearest), or None."""
         sp = self._sp
@@ -126,3 +133,22 @@ class SpeedReference:
 def leads(gaps_m: np.ndarray, speeds_mps: np.ndarray) -> list[Lead]:
     """Leads from arrays of gaps and speeds."""
     return [Lead(float(g), float(v)) for g, v in zip(gaps_m, speeds_mps)]
+
+
+def ego_centre_x_m(ego: EgoState, vehicle: VehicleParams) -> float:
+    """X of the ego's footprint centre (its CG is ``x_m``)."""
+    return ego.x_m + vehicle.centre_ahead_of_cg_m * math.cos(ego.yaw_rad)
+
+
+def path_leads(obs: ObstacleArrays, path, t_s: np.ndarray, ego: EgoState, vehicle: VehicleParams,
+               lateral_escape: bool) -> tuple[list[Lead], list[Lead]]:
+    """The vehicles the planned footprint would touch (the comfort brake's) and those in the
+    ego's path (the emergency test's): the touched ones, plus, unless a lateral escape is under
+    way, every vehicle ahead that overlaps the ego laterally now."""
+    gaps = bumper_gaps_m(obs, ego_centre_x_m(ego, vehicle), ego.yaw_rad, vehicle.length_m, vehicle.width_m)
+    touched = touched_ahead(obs, path.x_m, path.y_m, path.yaw_rad, t_s, vehicle.length_m, vehicle.width_m)
+    in_path = touched
+    if not lateral_escape:
+        in_path = touched | ((obs.x_m > ego.x_m)
+                             & lateral_overlap(obs, ego.y_m, ego.yaw_rad, vehicle.length_m, vehicle.width_m))
+    return leads(gaps[touched], obs.vx_mps[touched]), leads(gaps[in_path], obs.vx_mps[in_path])
