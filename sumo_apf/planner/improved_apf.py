@@ -10,7 +10,8 @@ the path of the resultant (see :mod:`sumo_apf.planner.path`).
 Beyond the paper, each behind a parameter that switches it off:
 
 - The longitudinal layers of :mod:`sumo_apf.planner.speed_reference` (``speed.acc_enabled``): the
-  target speed follows the leader of (44) with a time gap inside ISO 15622's comfort limits, brakes
+  target speed follows the kept lane's leader (in LK, while (44) follows it or while no lane change
+  is open) with a time gap inside ISO 15622's comfort limits, brakes
   comfortably for a vehicle the planned footprint would touch, and brakes fully where the gap to a
   vehicle in the ego's path is what braking needs and steering cannot clear it (in LK; in LC where
   clearing it laterally would need more than ``apf.path_ay_urgent_g``). The path is rolled out at
@@ -147,7 +148,9 @@ class ImprovedApfPlanner:
             horizon_s = float(self._t_s[-1])
             path, t = self._path(field, snap, self._speed.profile_target_mps(snap.ego.speed_mps, v_d, horizon_s),
                                  limits, goal_y)
-            follow = Lead(float(gaps[leader]), leader_vx) if leader is not None and new.following else None
+            # the ACC follows the kept lane's leader while (44) follows it or no lane change is open
+            keeps = new.mode == LK and (new.following or not spacing.feasible)
+            follow = Lead(float(gaps[leader]), leader_vx) if leader is not None and keeps else None
             escape = new.mode == LC and ay_need <= p.apf.path_ay_urgent_g * G_MPS2
             touched, in_path = path_leads(obs, path, t, snap.ego, p.vehicle, escape)
             target, speed_dbg = self._speed.update(snap.ego.speed_mps, v_d, follow, touched, in_path)
