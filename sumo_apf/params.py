@@ -74,9 +74,10 @@ class ApfParams:
     goal_ahead_s: float = _p(2.0, "-", "s", "(29)", 0.0, 20.0, True,
                              doc="goal point: this many seconds of desired speed ahead, on the "
                                  "target lane's centre; not in the paper (chosen)")
-    path_heading_max_deg: float = _p(6.0, "-", "deg", "(32)", 0.0, 45.0, True,
-                                     doc="heading bound of the planned path (the paper's S1 yaw "
-                                         "envelope); chosen")
+    path_heading_max_deg: float = _p(5.0, "-", "deg", "(32)", 0.0, 45.0, True,
+                                     doc="heading bound of the planned path; chosen: the MPC "
+                                         "overshoots it by ~0.7 deg, so 5 deg keeps S1's and S3's "
+                                         "yaw within the paper's 6 deg envelope")
     path_ay_max_g: float = _p(0.1, "-", "g", "(32)", 0.0, 1.0, True,
                               doc="lateral-acceleration bound of the planned path; the MPC peaks at "
                                   "~1.6x this, 0.1 g gives the paper's S1 0.16-0.2 g; chosen")

@@ -65,8 +65,8 @@ class PathLimits:
 
     @classmethod
     def of(cls, params: Params) -> PathLimits:
-        """From ``apf.path_heading_max_deg`` (default 6 deg, the paper's Scenario 1 yaw envelope) and
-        ``apf.path_ay_max_g`` (default 0.1 g: the lateral MPC tracking the path peaks at about 1.6
+        """From ``apf.path_heading_max_deg`` (default 5 deg: the tracked yaw stays within the paper's
+        6 deg) and ``apf.path_ay_max_g`` (default 0.1 g: the lateral MPC tracking the path peaks at about 1.6
         times the path's lateral acceleration, so 0.1 g gives the paper's Scenario 1 envelope, 0.2 g
         and 1 deg of steering, in the closed loop)."""
         apf = params.apf
