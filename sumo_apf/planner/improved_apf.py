@@ -141,7 +141,8 @@ class ImprovedApfPlanner:
         ay_need = self._lateral_need_mps2(obs, gaps, snap, new)
         limits = self._limits
         if new.mode == LC and ay_need > limits.ay_max_mps2:  # urgency-scaled lateral bound
-            limits = dataclasses.replace(limits, ay_max_mps2=min(ay_need, p.apf.path_ay_urgent_g * G_MPS2))
+            urgent = max(p.apf.path_ay_urgent_g * G_MPS2, limits.ay_max_mps2)
+            limits = dataclasses.replace(limits, ay_max_mps2=min(ay_need, urgent))
         goal_y = road.lane_centre_m(new.lane) if new.mode == LC else math.nan
         speed_dbg: dict[str, float] = {}
         if p.speed.acc_enabled:
