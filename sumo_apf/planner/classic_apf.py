@@ -95,7 +95,8 @@ class ClassicApfPlanner:
         p, road, ego = self._p, snap.road, snap.ego
         v_d = snap.desired_speed_mps
         goal_y = road.lane_centre_m(snap.home_lane)
-        field = ClassicField(p.apf, ObstacleArrays.of(snap.obstacles), goal_y, v_d)
+        obs = ObstacleArrays.of(snap.obstacles)
+        field = ClassicField(p.apf, obs, goal_y, v_d)
         att_x, att_y = field.local_force(ego.x_m, ego.y_m, 0.0)
         rep_x, rep_y, _ = field.obstacle_force([ego.x_m], [ego.y_m], [0.0], [0.0], [0.0])
         f_x = att_x + float(rep_x[0])
@@ -106,10 +107,14 @@ class ClassicApfPlanner:
         if p.speed.acc_enabled:
             profile = self._speed.profile_target_mps(ego.speed_mps, target, self._horizon_s)
         path = self._path(field, snap, profile)
+        rho = np.hypot(obs.x_m - ego.x_m, obs.y_m - ego.y_m)
+        near = int(rho.argmin()) if obs.n and rho.min() <= p.apf.classic_rho0_m else None  # repels
         debug = {"F_att_x": att_x, "F_att_y": att_y, "F_rep_x": float(rep_x[0]), "F_rep_y": float(rep_y[0]),
-                 "F_x": f_x, "F_y": att_y + float(rep_y[0]), "speed_scale": scale}
+                 "F_x": f_x, "F_y": att_y + float(rep_y[0]), "speed_scale": scale,
+                 "focus": float(near) if near is not None else math.nan,
+                 "focus_r_m": p.apf.classic_rho0_m if near is not None else math.nan}
         if p.speed.acc_enabled:
-            touched, in_path = path_leads(field.obstacles, path, np.arange(p.mpc.n_p + 1) * self._dt, ego,
+            touched, in_path = path_leads(obs, path, np.arange(p.mpc.n_p + 1) * self._dt, ego,
                                           p.vehicle, lateral_escape=False)
             target, speed_dbg = self._speed.update(ego.speed_mps, target, None, touched, in_path)
             debug.update(speed_dbg)
