@@ -64,7 +64,9 @@ class _Recorder:
         self.n = 0
         self.cols = {c: np.full(n_steps, np.nan) for c in report.TRAJECTORY_COLUMNS
                      if c not in report.TRAJECTORY_TEXT_COLUMNS}
-        self.text: dict[str, list[str]] = {c: [] for c in report.TRAJECTORY_TEXT_COLUMNS}
+        self.text: dict[str, list[str]] = {c: [] for c in report.TRAJECTORY_TEXT_COLUMNS
+                                           if c not in ("plan_x_m", "plan_y_m")}
+        self.paths: list[tuple[np.ndarray | None, np.ndarray | None]] = []  # the plans' X, Y
         self.safety = {"leader_speed_mps": np.full(n_steps, np.nan),
                        "n_vehicles": np.full(n_steps, np.nan)}
         self.collided = np.zeros(n_steps, dtype=bool)
@@ -95,8 +97,7 @@ class _Recorder:
         text["mpc_status"].append(d.mpc_status)
         text["manoeuvre"].append(d.manoeuvre)
         text["focus_id"].append(d.focus_id)
-        text["plan_x_m"].append(_points(d.path_x_m))
-        text["plan_y_m"].append(_points(d.path_y_m))
+        self.paths.append((d.path_x_m, d.path_y_m))
         self.n += 1
 
     def add_actors(self, t: float, ego: EgoState, vehicles: list[tuple]) -> None:
@@ -118,6 +119,9 @@ class _Recorder:
         table["jerk_mps3"] = jerk
         table["lane_index"] = table["lane_index"].astype(int)
         table.update({c: v[:n] for c, v in self.text.items()})
+        kept = self.keep_actors  # the path's text only where the tables are written
+        table["plan_x_m"] = [_points(x) if kept else "" for x, _ in self.paths[:n]]
+        table["plan_y_m"] = [_points(y) if kept else "" for _, y in self.paths[:n]]
         return table
 
     def actors(self) -> dict[str, Any]:
