@@ -61,7 +61,7 @@ class BenchSize:
 
 
 FULL = BenchSize(repeats=5, duration_s=20.0, fuzzy_points=1000, sweep_seeds=16,
-                 sweep_duration_s=20.0, rss_episodes=100, long_duration_s=60.0,
+                 sweep_duration_s=20.0, rss_episodes=50, long_duration_s=60.0,
                  process_repeats=3, catalogue_families=None)
 QUICK = BenchSize(repeats=2, duration_s=10.0, fuzzy_points=1000, sweep_seeds=4,
                   sweep_duration_s=10.0, rss_episodes=10, long_duration_s=5.0,
