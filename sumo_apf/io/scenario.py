@@ -41,7 +41,7 @@ MAX_VEHICLE_LENGTH_M = 30.0  # an actor's length (an articulated truck is ~25 m)
 MAX_VEHICLE_MASS_KG = 60000.0  # an actor's mass
 MAX_DECEL_MPS2 = 15.0  # an actor's braking deceleration (as params' a_br)
 MAX_CLEAR_M = 1000.0  # traffic.clear_m
-#: the ids SumoBridge.add_background_traffic gives its vehicles (pre-filled pf<lane>.<k>, inflow
+#: the ids sim.traffic.add_background_traffic gives its vehicles (pre-filled pf<lane>.<k>, inflow
 #: bg<lane>.<k>): an actor may not take one
 BACKGROUND_ID = re.compile(r"(?:pf|bg)[0-9]+\.[0-9]+")
 _LINE_BREAK = re.compile(r"[\x00-\x1f\x7f\u2028\u2029\x85]")  # control characters, line separators
