@@ -157,5 +157,7 @@ def test_a_rerun_without_plots_leaves_no_earlier_figures(tmp_path):
     assert main(argv) == 0
     assert len(list(out.glob("*.png"))) == 4
     assert main(argv + ["--no-plots"]) == 0
-    assert sorted(p.name for p in out.iterdir()) == [".outputs", "actors.csv", "metrics.csv",
-                                                     "trajectory.csv"]
+    names = sorted(p.name for p in out.iterdir())
+    assert not [n for n in names if n.endswith(".png")]
+    assert {"actors.csv", "metrics.csv", "trajectory.csv"} <= set(names)
+    assert (out / ".outputs").read_text().splitlines() == [n for n in names if n != ".outputs"]
