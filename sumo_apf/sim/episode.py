@@ -1,10 +1,10 @@
-"""One episode: the closed loop of DESIGN.md, from a Scenario and a seed to records and metrics.
+"""One episode: the closed loop, from a Scenario and a seed to records and metrics.
 
-Each step: sense (SUMO's context subscription -> Snapshot, through optional imperfect perception),
-check safety on the true states (our footprint test decides ``collision``), decide (planner +
-trackers, or SUMO for the baseline), record, advance (dynamics -> pose pushed to SUMO -> SUMO step).
-SUMO's drivers react to the ego with one step of lag: SUMO updates every driver from the previous
-step's positions.
+Each step, in this order and only here: sense (SUMO's context subscription, converted once),
+assess safety on the true states (our footprint test decides ``collision``), decide (planner +
+trackers through optional imperfect perception, or SUMO for the baseline), dynamics (our model
+moves the ego), push (its pose to SUMO), step (SUMO), record. SUMO's drivers react to the ego with
+one step of lag: SUMO updates every driver from the previous step's positions.
 """
 from __future__ import annotations
 
@@ -18,14 +18,18 @@ import numpy as np
 
 from sumo_apf.analysis import footprint, metrics
 from sumo_apf.io import report
-from sumo_apf.planner.obstacles import ObstacleArrays
-from sumo_apf.sim.bridge import BridgeConfig, SumoBridge, SumoError
+from sumo_apf.io.scenario import Scenario, resolve_actors
+from sumo_apf.sim.bridge import (SUMO_OUTPUT_FILES, BridgeConfig, SumoBridge, SumoError,
+                                  SumoOutputs, VehicleSpec)
 from sumo_apf.sim.drivers import Decision, make_driver
+from sumo_apf.sim.gui_view import GuiView
 from sumo_apf.sim.network import load_network
 from sumo_apf.sim.perception import Perception
+from sumo_apf.sim.run_info import write_run_info
 from sumo_apf.sim.scripted_actors import ActorScript, ScriptedActor
-from sumo_apf.io.scenario import Scenario, resolve_actors
+from sumo_apf.sim.sensing import VehicleRow, sense
 from sumo_apf.sim.stopwatch import Stopwatch
+from sumo_apf.sim.traffic import BackgroundTraffic, add_background_traffic
 from sumo_apf.snapshot import Snapshot
 from sumo_apf.vehicle.state import EgoState
 
@@ -52,15 +56,21 @@ class EpisodeResult:
     actors: dict[str, Any] | None = None
 
 
+def _points(values: np.ndarray | None) -> str:
+    """A path's coordinates as one cell: space-separated, to the millimetre ("" without a path)."""
+    return "" if values is None else " ".join(f"{v:.3f}" for v in values.tolist())
+
+
 class _Recorder:
     """Preallocated per-step arrays of the trajectory and the safety inputs of the metrics."""
 
     def __init__(self, n_steps: int, keep_actors: bool, actors_radius_m: float) -> None:
         self.n = 0
         self.cols = {c: np.full(n_steps, np.nan) for c in report.TRAJECTORY_COLUMNS
-                     if c not in ("mode", "mpc_status")}
-        self.mode: list[str] = []
-        self.mpc_status: list[str] = []
+                     if c not in report.TRAJECTORY_TEXT_COLUMNS}
+        self.text: dict[str, list[str]] = {c: [] for c in report.TRAJECTORY_TEXT_COLUMNS
+                                           if c not in ("plan_x_m", "plan_y_m")}
+        self.paths: list[tuple[np.ndarray | None, np.ndarray | None]] = []  # the plans' X, Y
         self.safety = {"leader_speed_mps": np.full(n_steps, np.nan),
                        "n_vehicles": np.full(n_steps, np.nan),
                        "contact_speed_mps": np.full(n_steps, np.nan),
@@ -88,11 +98,15 @@ class _Recorder:
         c["target_speed_mps"][k] = d.target_speed_mps
         c["mpc_solve_ms"][k] = d.mpc_solve_ms
         c["force_y_n"][k] = d.force_y_n
-        self.mode.append(d.mode)
-        self.mpc_status.append(d.mpc_status)
+        text = self.text
+        text["mode"].append(d.mode)
+        text["mpc_status"].append(d.mpc_status)
+        text["manoeuvre"].append(d.manoeuvre)
+        text["focus_id"].append(d.focus_id)
+        self.paths.append((d.path_x_m, d.path_y_m))
         self.n += 1
 
-    def add_actors(self, t: float, ego: EgoState, vehicles: list[tuple]) -> None:
+    def add_actors(self, t: float, ego: EgoState, vehicles: tuple[VehicleRow, ...]) -> None:
         """actors.csv rows of the vehicles within the radius of the ego."""
         if not self.keep_actors:
             return
@@ -110,8 +124,10 @@ class _Recorder:
             jerk[1:] = np.diff(table["ax_mps2"]) / dt
         table["jerk_mps3"] = jerk
         table["lane_index"] = table["lane_index"].astype(int)
-        table["mode"] = self.mode[:n]
-        table["mpc_status"] = self.mpc_status[:n]
+        table.update({c: v[:n] for c, v in self.text.items()})
+        kept = self.keep_actors  # the path's text only where the tables are written
+        table["plan_x_m"] = [_points(x) if kept else "" for x, _ in self.paths[:n]]
+        table["plan_y_m"] = [_points(y) if kept else "" for _, y in self.paths[:n]]
         return table
 
     def actors(self) -> dict[str, Any]:
@@ -122,25 +138,40 @@ class _Recorder:
 
 def run_episode(scenario: Scenario, seed: int, out_dir: Path | None = None, plots: bool = False,
                 profile_s: dict[str, float] | None = None, gui: bool = False,
-                timeout_s: float | None = None) -> dict[str, Any]:
+                timeout_s: float | None = None, view: GuiView | None = None,
+                sumo_outputs: tuple[str, ...] = (), sumo_dir: Path | None = None) -> dict[str, Any]:
     """Runs one episode; returns its metrics row (METRICS_COLUMNS). With ``out_dir`` the
-    trajectory, actors and metrics CSVs (and with ``plots`` the figures) are written there.
-    Failures inside the loop (SUMO errors, the ego leaving the road, more than ``timeout_s`` of
-    wall-clock time) give status ``error``."""
+    trajectory, actors and metrics CSVs (and with ``plots`` the figures), run_info.csv and SUMO's
+    own XML outputs ``sumo_outputs`` are written there, as one set; without it SUMO's outputs go
+    to ``sumo_dir``. Failures inside the loop (SUMO errors, the ego leaving the road, more than
+    ``timeout_s`` of wall-clock time) give status ``error``. ``view`` (with ``gui``): what
+    sumo-gui shows, updated every step."""
+    outputs = None
+    if sumo_outputs:
+        where = report.begin_outputs(out_dir) if out_dir is not None else sumo_dir
+        if where is None:
+            raise ValueError("run_episode: SUMO outputs need out_dir or sumo_dir")
+        outputs = SumoOutputs(sumo_outputs, Path(where).resolve())
     result = simulate(scenario, seed, keep_tables=out_dir is not None, profile_s=profile_s, gui=gui,
-                      timeout_s=timeout_s)
+                      timeout_s=timeout_s, view=view, sumo_outputs=outputs)
     if out_dir is not None:
-        write_outputs(out_dir, result, plots, scenario)
+        write_outputs(out_dir, result, plots, scenario,
+                      keep=tuple(SUMO_OUTPUT_FILES[k] for k in sumo_outputs),
+                      run_info={"scenario_file": scenario.path.resolve(), "seed": seed,
+                                "sumo_outputs": ",".join(sumo_outputs)})
     return result.row
 
 
 def simulate(scenario: Scenario, seed: int, keep_tables: bool = True,
              profile_s: dict[str, float] | None = None, gui: bool = False,
-             timeout_s: float | None = None) -> EpisodeResult:
+             timeout_s: float | None = None,
+             view: GuiView | None = None,
+             sumo_outputs: SumoOutputs | None = None) -> EpisodeResult:
     """The closed loop; see the module docstring. It ends at ``duration_s``, at a collision
     (also one between two steps, footprint.swept_contact), or when the ego reaches the road's end
     (status ok; ``sim_time_s`` says when); after ``timeout_s`` of wall-clock time it stops with
-    status error."""
+    status error. ``view``: sumo-gui's view (``gui`` only). ``sumo_outputs``: SUMO writes its own
+    XML outputs."""
     wall0 = time.perf_counter()
     params, dt = scenario.params, scenario.step_s
     rng = np.random.default_rng(seed)
@@ -153,19 +184,26 @@ def simulate(scenario: Scenario, seed: int, keep_tables: bool = True,
     error, ssm_ttc = None, None
     resolution_m = params.metrics.contact_resolution_m
     before: tuple[tuple, dict[str, int], tuple] | None = None  # last step's ego box, ids, others
-    config = BridgeConfig.from_params(params, dt, seed, gui=gui)
+    view = view if gui else None
+    config = BridgeConfig.from_params(params, dt, seed, gui=gui, outputs=sumo_outputs,
+                                      gui_args=view.sumo_gui_args() if view else ())
+    if sumo_outputs is not None:
+        sumo_outputs.dir_path.mkdir(parents=True, exist_ok=True)
     try:
         with SumoBridge(config) as bridge:
             ego, script = _setup(bridge, scenario, rng, road)
             driver = make_driver(params, scenario.planner_kind, road, dt, watch)
             perception = Perception(params.perception, dt, rng)
             desired = scenario.ego.speed_mps
+            if view:
+                view.attach(bridge, EGO_ID, road, dt)
             for k in range(scenario.n_steps):
                 t = k * dt
                 watch.start()
-                truth = bridge.obstacles()
+                sensed = sense(bridge, ego_leader=driver.senses_leader)
+                ego = driver.observe(ego, sensed, bridge.time_s)
                 watch.lap("sense")
-                seen = ObstacleArrays.of(truth)
+                seen = sensed.arrays
                 xs, ys, yaws, lens, wids = (seen.x_m, seen.y_m, seen.yaw_rad, seen.length_m,
                                             seen.width_m)
                 speeds = np.hypot(seen.vx_mps, seen.vy_mps)
@@ -176,7 +214,7 @@ def simulate(scenario: Scenario, seed: int, keep_tables: bool = True,
                 gaps = footprint.distance(ego_box, others) if len(xs) else np.array([math.inf])
                 min_gap = float(gaps.min())
                 hit = min_gap == 0.0  # distance is 0 exactly where the footprints overlap
-                ids = {o.id: i for i, o in enumerate(truth)}
+                ids = {o.id: i for i, o in enumerate(sensed.obstacles)}
                 if not hit and before is not None and resolution_m > 0.0 \
                         and _contact_since(before, ego_box, ids, others, resolution_m):
                     hit, min_gap = True, 0.0
@@ -196,25 +234,40 @@ def simulate(scenario: Scenario, seed: int, keep_tables: bool = True,
                 rec.safety["n_vehicles"][k] = bridge.vehicle_count()
                 rec.collided[k] = hit
                 watch.lap("safety")
-                snap = Snapshot(time_s=t, ego=ego, obstacles=perception.perceive(truth), road=road,
-                                desired_speed_mps=desired, home_lane=scenario.ego.lane)
+                snap = Snapshot(time_s=t, ego=ego, obstacles=perception.perceive(sensed.obstacles),
+                                road=road, desired_speed_mps=desired, home_lane=scenario.ego.lane)
                 decision = driver.decide(snap)
+                if view:
+                    view.update(k, ego, decision)
+                off_road = not road.y_right_m <= ego.y_m <= road.y_left_m
+                at_end = _reaches_road_end(ego_box, ego.speed_mps, dt, net.length_m)
+                timed_out = timeout_s is not None and time.perf_counter() - wall0 > timeout_s
+                nxt = None
+                if not (hit or off_road or at_end or timed_out):
+                    nxt = driver.move(ego, decision)
+                    if nxt is not None:
+                        bridge.push_ego(nxt)
+                    if script:
+                        script.before_step(bridge, t)
+                    bridge.step()
+                    watch.lap("sumo_step")
                 rec.add(t, ego, decision, road.lane_of(ego.y_m))
-                rec.add_actors(t, ego, bridge.vehicles() if keep_tables else [])
+                rec.add_actors(t, ego, sensed.vehicles if keep_tables else ())
                 watch.lap("record")
                 if hit:  # the episode ends; episode_row reports status "collision"
                     break
-                if not road.y_right_m <= ego.y_m <= road.y_left_m:
+                if off_road:
                     raise EgoLeftRoad(f"ego left the road at t = {t:.2f} s (y = {ego.y_m:.2f} m)")
-                if _reaches_road_end(ego_box, ego.speed_mps, dt, net.length_m):
+                if at_end:
                     break  # status ok; sim_time_s is the time on the road
-                if timeout_s is not None and time.perf_counter() - wall0 > timeout_s:
+                if timed_out:
                     raise EpisodeTimeout(f"wall-clock timeout: over {timeout_s:g} s at simulated "
                                          f"t = {t:.2f} s")
-                if script:
-                    script.before_step(bridge, t)
-                ego = driver.advance(ego, decision, bridge)
+                if nxt is not None:  # else SUMO moved the ego: observed at the next step
+                    ego = nxt
             ssm_ttc = bridge.ssm_min_ttc_s()
+            if view:
+                view.finish()
     except (SumoError, EgoLeftRoad, EpisodeTimeout) as err:
         error = str(err)
     return _result(scenario, seed, rec, error, ssm_ttc, dt, net.length_m, road.n_lanes,
@@ -247,7 +300,8 @@ def _setup(bridge: SumoBridge, scenario: Scenario, rng: np.random.Generator,
            road) -> tuple[EgoState, ActorScript]:
     """Places the actors, the ego and the background traffic (all in the network at t = 0, where
     the scenario put them: ``start_m`` and the offsets are footprint centres) and returns the ego's
-    state (at its centre of gravity) at t = 0 and the actors' manoeuvres."""
+    state (at its centre of gravity) at t = 0 (the SUMO-driven ego's is observed from SUMO) and
+    the actors' manoeuvres."""
     spec = scenario.ego
     vp = scenario.params.vehicle
     half_ego = 0.5 * vp.length_m
@@ -256,10 +310,10 @@ def _setup(bridge: SumoBridge, scenario: Scenario, rng: np.random.Generator,
     scripted, sumo_maneuvers = [], []
     for a in resolve_actors(scenario, rng):
         x = spec.start_m + a.offset_m
-        bridge.add_vehicle(a.spec.id, a.spec.lane, x, a.speed_mps, a.spec.vtype,
-                           constant=a.spec.behavior == "constant", length_m=a.spec.length_m,
-                           width_m=a.spec.width_m, decel_mps2=a.spec.decel_mps2,
-                           mass_kg=a.spec.mass_kg)
+        bridge.add_vehicle(VehicleSpec(a.spec.id, a.spec.lane, x, a.speed_mps, a.spec.vtype,
+                                       constant=a.spec.behavior == "constant",
+                                       length_m=a.spec.length_m, width_m=a.spec.width_m,
+                                       decel_mps2=a.spec.decel_mps2, mass_kg=a.spec.mass_kg))
         if not bridge.actor_present(a.spec.id):
             raise SumoError(f"actor {a.spec.id!r} is not on the road at t = 0")
         occupied.append((x - 0.5 * a.spec.length_m, x + 0.5 * a.spec.length_m))
@@ -270,16 +324,13 @@ def _setup(bridge: SumoBridge, scenario: Scenario, rng: np.random.Generator,
             sumo_maneuvers += [(a.spec.id, m) for m in a.spec.maneuvers]
     script = ActorScript(scripted, sumo_maneuvers, road.lane_centre_m, scenario.duration_s,
                          scenario.step_s)
-    driven_by_sumo = scenario.planner_kind == "sumo"
-    bridge.add_ego(EGO_ID, spec.lane, cg_x, spec.speed_mps, driven_by_sumo)
+    bridge.add_ego(EGO_ID, spec.lane, cg_x, spec.speed_mps, scenario.planner_kind == "sumo")
     traffic = scenario.traffic
     if traffic.flow_vph_per_lane > 0:
-        bridge.add_background_traffic(traffic.flow_vph_per_lane, traffic.speed_kmh / 3.6,
-                                      traffic.speed_std_kmh / 3.6, rng, scenario.duration_s,
-                                      ego_x_m=spec.start_m, keep_clear_m=traffic.clear_m,
-                                      occupied_m=occupied)
-    if driven_by_sumo:
-        return bridge.ego_state_from_sumo(), script
+        add_background_traffic(bridge, BackgroundTraffic(
+            traffic.flow_vph_per_lane, traffic.speed_kmh / 3.6, traffic.speed_std_kmh / 3.6,
+            scenario.duration_s, ego_x_m=spec.start_m, keep_clear_m=traffic.clear_m,
+            occupied_m=tuple(occupied)), rng)
     return EgoState(x_m=cg_x, y_m=road.lane_centre_m(spec.lane), yaw_rad=0.0,
                     vx_mps=spec.speed_mps), script
 
@@ -317,11 +368,13 @@ def _result(scenario: Scenario, seed: int, rec: _Recorder, error: str | None,
     return EpisodeResult(row=row, trajectory=traj, actors=rec.actors())
 
 
-def write_outputs(out_dir: Path, result: EpisodeResult, plots: bool,
-                  scenario: Scenario) -> list[Path]:
-    """trajectory.csv, actors.csv, metrics.csv and the figures, staged and then put in
-    ``out_dir`` as a set (report.commit_outputs): an earlier run's figures do not outlive it."""
-    staging = report.begin_outputs(out_dir)
+def write_outputs(out_dir: Path, result: EpisodeResult, plots: bool, scenario: Scenario,
+                  keep: tuple[str, ...] = (), run_info: dict[str, Any] | None = None) -> list[Path]:
+    """trajectory.csv, actors.csv, metrics.csv, run_info.csv and the figures, staged and then put
+    in ``out_dir`` as a set (report.commit_outputs) with the staged files named in ``keep`` (SUMO's
+    own outputs): an earlier run's figures do not outlive it."""
+    staging = report.begin_outputs(out_dir, keep=keep)
+    write_run_info(staging, **(run_info or {}))
     report.write_csv(staging / "trajectory.csv", report.TRAJECTORY_COLUMNS, result.trajectory)
     report.write_csv(staging / "actors.csv", report.ACTORS_COLUMNS, result.actors)
     report.write_csv(staging / "metrics.csv", metrics.METRICS_COLUMNS, [result.row])
