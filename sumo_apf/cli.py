@@ -158,10 +158,10 @@ def _cmd_gui(args: argparse.Namespace) -> int:
     from sumo_apf.sim.gui_view import GuiView
     from sumo_apf.io.scenario import load_scenario
 
+    view = GuiView(_gui_options(args))  # bad options are bad input, with a display or not
     _check_display()
     scenario = load_scenario(args.file, _overrides(args.set))
     _check_seed(args.seed)
-    view = GuiView(_gui_options(args))
     row = run_episode(scenario, args.seed, gui=True, view=view)
     if row["status"] == "error":
         print(f"sumo-apf: error: gui: {row['error']}", file=sys.stderr)
