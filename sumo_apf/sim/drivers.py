@@ -30,6 +30,9 @@ from sumo_apf.vehicle.state import EgoState
 
 #: A SUMO-driven ego further than this from its lane's centre is recorded as changing lane.
 _LC_OFFSET_M = 0.25
+#: The manoeuvre ``following``: held this far below the desired speed for the focus vehicle (a
+#: shortfall of a speed reference's smoothing, a fraction of a mm/s, is not following).
+_FOLLOW_MARGIN_MPS = 0.1
 
 
 @dataclass(frozen=True)
@@ -101,7 +104,8 @@ class StackDriver:
                         path_x_m=plan.x_m, path_y_m=plan.y_m, focus_id=focus_id,
                         focus_range_m=float(plan.debug.get("focus_r_m", math.nan)),
                         following=bool(focus_id) and plan.mode == LK
-                        and plan.target_speed_mps < snap.desired_speed_mps,
+                        and (plan.debug.get("following", 0.0) > 0.0  # eq (44)'s latch
+                             or plan.target_speed_mps < snap.desired_speed_mps - _FOLLOW_MARGIN_MPS),
                         emergency=accel <= -self.brake_max_mps2)
 
     def move(self, ego: EgoState, decision: Decision) -> EgoState:
@@ -147,7 +151,7 @@ class CarefulStackDriver(StackDriver):
                         accel_demand_mps2=long.accel_mps2, mpc_status=mpc_debug.status,
                         mpc_solve_ms=mpc_debug.solve_ms, path_x_m=plan.x_m, path_y_m=plan.y_m,
                         focus_id=long.hazard_id,
-                        following=long.target_speed_mps < snap.desired_speed_mps,
+                        following=long.target_speed_mps < snap.desired_speed_mps - _FOLLOW_MARGIN_MPS,
                         emergency=long.phase == BRAKE)
 
 
@@ -191,7 +195,8 @@ class SumoDriver:
         steer = math.atan(self.wheelbase_m * ego.yaw_rate_rps / max(ego.vx_mps, 1.0))
         lane = self.road.lane_of(ego.y_m)
         mode = LC if abs(ego.y_m - self.road.lane_centre_m(lane)) > _LC_OFFSET_M else LK
-        following = bool(self._leader) and mode == LK and ego.vx_mps < snap.desired_speed_mps
+        following = (bool(self._leader) and mode == LK
+                     and ego.vx_mps < snap.desired_speed_mps - _FOLLOW_MARGIN_MPS)
         return Decision(steer_rad=steer, ax_mps2=ego.ax_mps2, ay_mps2=ay, ref_x_m=math.nan,
                         ref_y_m=math.nan, target_speed_mps=snap.desired_speed_mps, mode=mode,
                         focus_id=self._leader, following=following,

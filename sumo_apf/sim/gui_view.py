@@ -23,7 +23,6 @@ https://sumo.dlr.de/docs/sumo-gui.html#configuration_files
 from __future__ import annotations
 
 import math
-import os
 import tempfile
 import time
 from dataclasses import dataclass
@@ -88,16 +87,16 @@ class GuiView:
         self._focus_colour: tuple[int, ...] | None = None
         self._has_path = self._has_influence = False
         self._pending_shot = False
-        self._settings = ""
+        self._settings: tempfile.TemporaryDirectory | None = None
 
     def sumo_gui_args(self) -> tuple[str, ...]:
         """sumo-gui's options: window size, our settings, no delay, quit at the end unless kept
         open."""
-        fd, self._settings = tempfile.mkstemp(prefix="sumo_apf_gui_", suffix=".xml")
-        with os.fdopen(fd, "w") as f:
-            f.write(_SETTINGS_XML)
+        self._settings = tempfile.TemporaryDirectory(prefix="sumo_apf_gui_")  # gone at exit
+        settings = Path(self._settings.name) / "view.xml"
+        settings.write_text(_SETTINGS_XML)
         w, h = self.options.window_size
-        args = ("--window-size", f"{w},{h}", "--gui-settings-file", self._settings,
+        args = ("--window-size", f"{w},{h}", "--gui-settings-file", str(settings),
                 "--delay", "0")
         return args if self.options.keep_open else (*args, "--quit-on-end")
 
@@ -105,9 +104,9 @@ class GuiView:
         """Zooms on the ego (sumo-gui has read its settings by now: they are removed)."""
         self._bridge, self._api = bridge, bridge.connection
         self._ego_id, self._road, self._dt = ego_id, road, dt_s
-        if self._settings:
-            os.unlink(self._settings)
-            self._settings = ""
+        if self._settings is not None:
+            self._settings.cleanup()
+            self._settings = None
         gui = self._api.gui
         (x0, _), (x1, _) = gui.getBoundary(VIEW_ID)
         gui.setZoom(VIEW_ID, gui.getZoom(VIEW_ID) * (x1 - x0) / self.options.view_width_m)

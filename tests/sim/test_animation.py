@@ -1,6 +1,6 @@
 """`sumo-apf scenario --animate` on a short headless episode of scenario 1 (libsumo): the planned
-path and the manoeuvre in trajectory.csv, the GIF's and the MP4's frame counts and frame times,
-the ego and its path in a frame, and bad --animate values."""
+path and the manoeuvre in trajectory.csv (and scenario 2's following), the GIF's and the MP4's
+frame counts and frame times, the ego and its path in a frame, and bad --animate values."""
 import math
 from pathlib import Path
 
@@ -13,8 +13,9 @@ from PIL import Image
 from sumo_apf.analysis.animation import animate_run
 from sumo_apf.cli import main
 from sumo_apf.io.scenario import load_scenario
-from sumo_apf.manoeuvre import COLOURS, LANE_CHANGE, LANE_KEEPING, PATH_COLOUR
+from sumo_apf.manoeuvre import COLOURS, FOLLOWING, LANE_CHANGE, LANE_KEEPING, PATH_COLOUR
 from sumo_apf.params import build_params
+from sumo_apf.sim.episode import simulate
 from sumo_apf.sim.network import load_network
 
 SCENARIO1 = Path(__file__).resolve().parents[2] / "experiments" / "scenarios" / "scenario1.toml"
@@ -80,3 +81,12 @@ def test_bad_animate_target_is_bad_input_before_the_episode(tmp_path, capsys, ta
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and says in err
     assert not out.exists()
+
+
+def test_following_is_recorded_with_the_vehicle_followed():
+    """Scenario 2: the left lane is blocked by F, so the ego follows OB (eq. 44) from its second
+    step on (the first plan is still within 0.1 m/s of the desired speed)."""
+    scenario = load_scenario(SCENARIO1.with_name("scenario2.toml"), {"duration_s": 2.0})
+    traj = simulate(scenario, 0).trajectory
+    assert set(traj["manoeuvre"][1:]) == {FOLLOWING} and set(traj["focus_id"][1:]) == {"OB"}
+    assert (np.asarray(traj["target_speed_mps"][1:]) < scenario.ego.speed_mps).all()
