@@ -1,4 +1,4 @@
-"""The ``sumo-apf`` command line (CONTRACT.md): scenario, sweep, catalogue, bench, gui (and params).
+"""The ``sumo-apf`` command line (docs/cli.md): scenario, sweep, catalogue, bench, gui (and params).
 
 Exit codes: 0 success (a collision is a result), 2 bad input (one line on stderr naming the file,
 the key and what is wrong; nothing written), 1 an internal error.

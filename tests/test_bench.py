@@ -1,11 +1,11 @@
-"""`sumo-apf bench --quick` runs and writes every figure CONTRACT.md names (behaviour only: the
+"""`sumo-apf bench --quick` runs and writes every figure docs/file-formats.md names (behaviour only: the
 timings themselves belong to the benchmark, not to assertions)."""
 import csv
 import math
 
 from sumo_apf.cli import main
 
-CONTRACT_FIGURES = {
+REQUIRED_FIGURES = {
     "closed_loop_step_ms", "bare_sumo_step_ms", "closed_loop_over_bare_sumo", "mpc_solve_ms_median",
     "mpc_solve_ms_p99", "mpc_solved_fraction", "fuzzy_surrogate_us", "fuzzy_skfuzzy_us",
     "fuzzy_speedup", "fuzzy_max_abs_error", "sweep_speedup_2_workers"}
@@ -17,13 +17,13 @@ def test_quick_bench_writes_every_figure(tmp_path, capsys):
         rows = list(csv.DictReader(f))
     assert list(rows[0]) == ["figure", "value", "unit", "note"]
     values = {r["figure"]: float(r["value"]) for r in rows}
-    assert CONTRACT_FIGURES <= set(values)
+    assert REQUIRED_FIGURES <= set(values)
     assert all(math.isfinite(v) for v in values.values())
     assert values["closed_loop_step_ms"] > 0 and values["bare_sumo_step_ms"] > 0
     assert 0.0 <= values["mpc_solved_fraction"] <= 1.0
     assert any(k.startswith("profile_") for k in values)  # the per-component profile
     printed = capsys.readouterr().out
-    assert all(name in printed for name in CONTRACT_FIGURES)
+    assert all(name in printed for name in REQUIRED_FIGURES)
 
 
 def test_packaged_bench_scenario_is_random_overtake_at_1200_vph():

@@ -1,4 +1,4 @@
-"""CSV writing (sumo_apf.io.report): CONTRACT columns, cell formats, atomic and streaming writes."""
+"""CSV writing (sumo_apf.io.report): required columns, cell formats, atomic and streaming writes."""
 import csv
 import math
 import os

@@ -80,7 +80,7 @@ def baseline(tmp_path_factory):
 def test_every_pair_once_in_grid_order(baseline):
     result, rows = baseline
     assert (result.n_episodes, result.n_run, result.n_resumed) == (6, 6, 0)
-    assert list(rows[0]) == [FLOW, "seed", *(c for c in METRICS_COLUMNS if c != "seed")]  # CONTRACT: axes, then seed
+    assert list(rows[0]) == [FLOW, "seed", *(c for c in METRICS_COLUMNS if c != "seed")]  # axes, then seed
     assert [(r[FLOW], r["seed"]) for r in rows] == [(f, s) for f in ("300", "1200")
                                                     for s in ("0", "1", "2")]
     assert all(r["status"] in ("ok", "collision") for r in rows), [r["error"] for r in rows]

@@ -6,7 +6,7 @@
   (TTC* - TTC) dt there.
 - DRAC (deceleration rate to avoid the crash): Cooper & Ferguson, Traffic Engineering & Control 17
   (1976) 306-309: (v_ego - v_leader)^2 / (2 gap) while closing.
-- The leader (CONTRACT.md): the nearest vehicle ahead whose footprint overlaps the ego's
+- The leader (docs/file-formats.md): the nearest vehicle ahead whose footprint overlaps the ego's
   laterally; gap = bumper-to-bumper distance to it, along the road (X).
 
 Speeds in TTC and DRAC are components along the road (X), as the gap is: the ego's is
@@ -23,7 +23,7 @@ import numpy as np
 
 from sumo_apf.analysis.footprint import half_extents
 
-#: metrics.csv / episodes.csv: the episode measures, in CONTRACT order (keys of episode_metrics)
+#: metrics.csv / episodes.csv: the episode measures, in the documented order (keys of episode_metrics)
 EPISODE_METRICS: tuple[str, ...] = (
     "collision", "min_ttc_s", "tet_s", "tit_s2", "max_drac_mps2", "min_gap_m", "max_abs_ay_mps2",
     "max_abs_steer_deg", "max_abs_yaw_deg", "max_abs_sideslip_deg", "max_abs_jerk_mps3",
@@ -32,7 +32,7 @@ _RUN_COLUMNS: tuple[str, ...] = ("ego_length_m", "ego_width_m", "sim_time_s", "w
 #: the measures added after the run columns (impact, braking, lateral jerk, road edges)
 EXTRA_METRICS: tuple[str, ...] = (
     "impact_speed_mps", "max_decel_mps2", "max_abs_lat_jerk_mps3", "min_edge_margin_m")
-#: the exact ordered columns of CONTRACT's metrics.csv (episodes.csv puts axis columns first)
+#: the exact ordered columns of metrics.csv (episodes.csv puts axis columns first)
 METRICS_COLUMNS: tuple[str, ...] = (
     ("scenario", "planner", "seed", "status", "error") + EPISODE_METRICS + _RUN_COLUMNS
     + EXTRA_METRICS)

@@ -1,5 +1,5 @@
-"""``sumo-apf bench``: what the co-simulation costs, measured against SUMO itself (CONTRACT.md's
-bench.csv figures), plus a per-component profile of one step.
+"""``sumo-apf bench``: what the co-simulation costs, measured against SUMO itself (the
+bench.csv figures of docs/file-formats.md), plus a per-component profile of one step.
 
 - closed loop vs bare SUMO: the bench scenario (random_overtake at >= 1200 veh/h/lane) with our
   stack and with ``planner.kind = "sumo"``, same seed, interleaved (closed, bare, closed, bare, ...)

@@ -1,6 +1,6 @@
 """Run independent tasks in parallel processes: a local process pool or a Dask cluster.
 
-Parallelism is processes, never threads: libsumo holds one simulation per process (DESIGN.md).
+Parallelism is processes, never threads: libsumo holds one simulation per process (docs/design.md).
 Both executors take a picklable module-level function and a list of picklable items and yield
 ``(index, outcome)`` pairs in completion order, where ``outcome`` is the function's return value or
 the exception that stopped it (a dead worker included), so one bad task never stops the others.

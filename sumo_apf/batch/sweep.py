@@ -1,6 +1,6 @@
 """Batch experiments: a sweep file's grid of axis points x seeds, run in parallel processes.
 
-A sweep file (CONTRACT.md, "Sweep file") names a scenario, seeds (``n`` -> 0..n-1, or a list),
+A sweep file (docs/file-formats.md, "Sweep file") names a scenario, seeds (``n`` -> 0..n-1, or a list),
 ``[axes]`` (dotted key -> list of values; the grid is their product, in file order, the last axis
 varying fastest) and an ``[executor]``. One episode = (axis point, seed): the worker loads the
 scenario with the point's overrides and runs it on libsumo (no per-episode files, except SUMO's
@@ -367,7 +367,7 @@ def _stream(pool: Executor, name: str, keys: Sequence[str],
 
 def episode_columns(axis_keys: Sequence[str]) -> list[str]:
     """episodes.csv's header: one column per axis, then ``seed``, then the rest of
-    METRICS_COLUMNS (CONTRACT.md)."""
+    METRICS_COLUMNS (docs/file-formats.md)."""
     return [*axis_keys, "seed", *(c for c in METRICS_COLUMNS if c != "seed")]
 
 

@@ -1,4 +1,4 @@
-"""CSV tables of CONTRACT.md: fixed column order, exact floats, crash-safe writes.
+"""CSV tables (docs/file-formats.md): fixed column order, exact floats, crash-safe writes.
 
 - :func:`write_csv` writes a whole table atomically: a temporary file in the target's directory,
   fsync, ``os.replace`` (atomic on POSIX and Windows), fsync of the directory; a reader or a crash
@@ -34,15 +34,15 @@ import numpy as np
 
 from sumo_apf.errors import InputError
 
-#: trajectory.csv: CONTRACT's columns, in order
-TRAJECTORY_CONTRACT_COLUMNS: tuple[str, ...] = (
+#: trajectory.csv: the required columns, in order
+TRAJECTORY_REQUIRED_COLUMNS: tuple[str, ...] = (
     "time_s", "x_m", "y_m", "yaw_deg", "speed_mps", "vx_mps", "vy_mps", "yaw_rate_dps", "steer_deg",
     "ax_mps2", "ay_mps2", "sideslip_deg", "jerk_mps3", "lane_index", "ref_x_m", "ref_y_m",
     "target_speed_mps", "mode")
 #: trajectory.csv: then our extras (solver status and time, the planner's lateral resultant force,
 #: the per-step gaps; the manoeuvre, the vehicle the planner follows or yields to, and the planned
 #: path: its points' X and Y, space-separated, to the millimetre)
-TRAJECTORY_COLUMNS: tuple[str, ...] = TRAJECTORY_CONTRACT_COLUMNS + (
+TRAJECTORY_COLUMNS: tuple[str, ...] = TRAJECTORY_REQUIRED_COLUMNS + (
     "mpc_status", "mpc_solve_ms", "force_y_n", "min_gap_m", "leader_gap_m",
     "manoeuvre", "focus_id", "plan_x_m", "plan_y_m")
 #: trajectory.csv's columns of text (the others are numbers)

@@ -1,11 +1,11 @@
-"""Scenario files (TOML, see CONTRACT.md) -> a validated, frozen Scenario.
+"""Scenario files (TOML, see docs/file-formats.md) -> a validated, frozen Scenario.
 
 Every key is checked: an unknown key, a wrong type or an impossible value raises InputError with
 one line naming the file and the key. Overrides use the same dotted keys as sweep axes and
 ``--set``: scenario keys (``ego.speed_kmh``, ``traffic.flow_vph_per_lane``, ``planner.kind``,
 ``duration_s``, ``actors.OB.speed_kmh``) and parameter keys (``apf.k_rp``: see params.py).
 
-Beyond CONTRACT.md: an actor's ``offset_m`` / ``speed_kmh`` may be a range ``[lo, hi]``, drawn
+Beyond the minimal format: an actor's ``offset_m`` / ``speed_kmh`` may be a range ``[lo, hi]``, drawn
 uniformly from the episode's seed (the randomized experiments), and ``vtype`` picks the SUMO
 vehicle type ("car" or "truck").
 """

@@ -111,7 +111,7 @@ def test_scenario_command_writes_the_contract_files(tmp_path):
                  "--set", "duration_s=3"]) == 0
     with open(out / "trajectory.csv") as f:
         header = next(csv.reader(f))
-    assert header[:len(report.TRAJECTORY_CONTRACT_COLUMNS)] == list(report.TRAJECTORY_CONTRACT_COLUMNS)
+    assert header[:len(report.TRAJECTORY_REQUIRED_COLUMNS)] == list(report.TRAJECTORY_REQUIRED_COLUMNS)
     with open(out / "actors.csv") as f:
         rows = list(csv.DictReader(f))
     assert list(rows[0]) == list(report.ACTORS_COLUMNS) and {r["id"] for r in rows} == {"OB"}
