@@ -13,6 +13,7 @@ Per axis point, over its episodes (rows of episodes.csv):
   empty cells (no SSM conflict logged) are not finite: the mean is the mean of the finite values,
   and the share says how many they are. Fewer than 2 finite values: ``_ci95`` is NaN;
   none: ``_mean`` is NaN too.
+Both from scipy.stats (binomtest(...).proportion_ci(method="wilson"), t.ppf).
 Reference: Wilson, E. B. (1927), JASA 22(158); any statistics text for the t-interval.
 """
 from __future__ import annotations
@@ -22,7 +23,7 @@ from collections.abc import Mapping, Sequence
 from typing import Any
 
 import numpy as np
-from scipy import special
+from scipy import stats
 
 CONFIDENCE: float = 0.95  # the level of every interval here (a convention, not a tunable)
 
@@ -49,19 +50,15 @@ def t_halfwidth(values: Sequence[float]) -> float:
     if k < 2:
         return math.nan
     s = float(np.std(values, ddof=1))
-    return float(special.stdtrit(k - 1, 0.5 + CONFIDENCE / 2)) * s / math.sqrt(k)
+    return float(stats.t.ppf(0.5 + CONFIDENCE / 2, k - 1)) * s / math.sqrt(k)
 
 
 def wilson_interval(successes: int, n: int) -> tuple[float, float]:
     """The 95 % Wilson score interval of a proportion ``successes / n`` (NaNs for n = 0)."""
     if n == 0:
         return math.nan, math.nan
-    z = float(special.ndtri(0.5 + CONFIDENCE / 2))
-    p = successes / n
-    denom = 1.0 + z * z / n
-    centre = (p + z * z / (2 * n)) / denom
-    half = z / denom * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n))
-    return max(0.0, centre - half), min(1.0, centre + half)
+    ci = stats.binomtest(successes, n).proportion_ci(confidence_level=CONFIDENCE, method="wilson")
+    return float(ci.low), float(ci.high)
 
 
 def metric_stats(values: Sequence[float]) -> tuple[float, float, float]:
