@@ -31,6 +31,7 @@ from pathlib import Path
 from typing import Any, BinaryIO, Callable, Iterable, Mapping, Sequence
 
 import numpy as np
+import pandas as pd
 
 from sumo_apf.errors import InputError
 
@@ -67,39 +68,38 @@ def format_cell(value: Any) -> str:
     return str(value)
 
 
-def _format_column(values: Any) -> list[str]:
-    """A whole column's cells; numeric numpy columns are formatted without per-cell dispatch."""
+def _column(values: Any) -> Any:
+    """A column as pandas writes it like :func:`format_cell`: floats as float64 (written as their
+    ``repr``), booleans as 1/0, integers as such, anything else as its cell text."""
     a = np.asarray(values)
     if a.dtype.kind == "f":
-        return ["" if v != v else repr(v) for v in a.tolist()]
+        return a.astype(np.float64)
     if a.dtype.kind in "iu":
-        return [str(v) for v in a.tolist()]
+        return a
     if a.dtype.kind == "b":
-        return ["1" if v else "0" for v in a.tolist()]
+        return a.astype(np.int8)
     return [format_cell(v) for v in (values.tolist() if hasattr(values, "tolist") else values)]
 
 
 def _table_text(columns: Sequence[str],
                 data: Mapping[str, Any] | Iterable[Mapping[str, Any]]) -> str:
     """The CSV text (header and rows) of rows (mappings) or of columns (a mapping of arrays, or
-    a pandas DataFrame). Every column must be present; other keys are ignored."""
+    a pandas DataFrame), through ``DataFrame.to_csv``. Every column must be present; other keys
+    are ignored."""
     if hasattr(data, "keys"):
         missing = [c for c in columns if c not in data.keys()]
         if missing:
             raise KeyError(f"table lacks the columns {missing}")
-        cells = [_format_column(data[c]) for c in columns]
-        lengths = {len(c) for c in cells}
+        cells = {c: _column(data[c]) for c in columns}
+        lengths = {len(v) for v in cells.values()}
         if len(lengths) > 1:
             raise ValueError(f"columns of different lengths: "
-                             f"{dict(zip(columns, map(len, cells)))}")
-        rows: Iterable[Sequence[str]] = zip(*cells)
+                             f"{ {c: len(v) for c, v in cells.items()} }")
     else:
-        rows = (_row_cells(columns, row) for row in data)
-    buf = io.StringIO()
-    writer = csv.writer(buf, lineterminator="\n")
-    writer.writerow(columns)
-    writer.writerows(rows)
-    return buf.getvalue()
+        rows = [_row_cells(columns, row) for row in data]
+        cells = {c: [r[i] for r in rows] for i, c in enumerate(columns)}
+    frame = pd.DataFrame(cells, columns=list(columns))
+    return str(frame.to_csv(index=False, na_rep="", lineterminator="\n"))
 
 
 def _row_cells(columns: Sequence[str], row: Mapping[str, Any]) -> list[str]:
