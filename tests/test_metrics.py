@@ -5,6 +5,8 @@ import math
 import numpy as np
 import pytest
 
+from sumo_apf.analysis.footprint import Rect
+
 from sumo_apf.analysis.metrics import (EPISODE_METRICS, METRIC_NAMES, METRICS_COLUMNS, EgoTrack,
                               density_veh_per_km, drac_series, episode_metrics, episode_row,
                               error_row, lane_changes, leader, tet, tit, ttc_series,
@@ -16,7 +18,8 @@ EGO = (0.0, 0.0, 0.0, 4.5, 1.8)     # x, y, yaw, length, width; lane centre y = 
 
 def _leader(*rows):
     """leader() of EGO among (x, y, yaw, length, width, speed) rows."""
-    return leader(*EGO, *(np.array(c, dtype=float).reshape(-1) for c in zip(*rows)))
+    *others, speeds = (np.array(c, dtype=float).reshape(-1) for c in zip(*rows))
+    return leader(Rect(*EGO), Rect(*others), speeds)
 
 
 def test_contract_columns():
@@ -79,7 +82,7 @@ def test_leader_uses_the_rotated_footprint_and_the_speed_along_the_road():
 def test_overlapping_leader_has_zero_gap_and_no_leader_is_nan():
     assert _leader((3.0, 0.0, 0.0, 4.5, 1.8, 10.0)) == (0.0, 10.0)
     assert all(math.isnan(v) for v in _leader((-30.0, 0.0, 0.0, 4.5, 1.8, 10.0)))
-    assert all(math.isnan(v) for v in leader(*EGO, *(np.empty(0),) * 6))
+    assert all(math.isnan(v) for v in leader(Rect(*EGO), Rect(*(np.empty(0),) * 5), np.empty(0)))
 
 
 def test_density_and_lane_changes():

@@ -94,6 +94,7 @@ def test_readers_never_see_a_partial_file(tmp_path):
     writer = textwrap.dedent(f"""
         import numpy as np, time
         from sumo_apf.io.report import write_csv
+        write_csv({str(target) + ".warm"!r}, ("i",), {{"i": np.arange(1)}})  # imports done
         end = time.monotonic() + 1.5
         k = 0
         while time.monotonic() < end:
@@ -112,7 +113,8 @@ def test_readers_never_see_a_partial_file(tmp_path):
         reads += 1
     assert proc.returncode == 0
     assert int(proc.stdout.read()) >= 4 and reads >= 10 and len(seen) == 2
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["table.csv", "v1.csv", "v2.csv"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["table.csv", "table.csv.warm", "v1.csv",
+                                                          "v2.csv"]
 
 
 def test_append_row_writes_the_header_once_and_checks_it(tmp_path):

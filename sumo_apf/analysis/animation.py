@@ -21,7 +21,7 @@ from typing import Any, Mapping
 
 import numpy as np
 
-from sumo_apf.analysis.footprint import corners
+from sumo_apf.analysis.footprint import corners, ego_footprint
 from sumo_apf.errors import InputError
 from sumo_apf.manoeuvre import COLOURS, FOCUS_COLOUR, PATH_COLOUR
 from sumo_apf.params import VehicleParams
@@ -216,9 +216,7 @@ def animate(path: str | os.PathLike, traj: Mapping[str, Any], actors: Mapping[st
     stride = frame_stride(step_s, fps)
     x, y = np.asarray(traj["x_m"], dtype=float), np.asarray(traj["y_m"], dtype=float)
     yaw = np.radians(np.asarray(traj["yaw_deg"], dtype=float))
-    ahead = vehicle.centre_ahead_of_cg_m                # the footprint's centre, from the CG
-    ego_boxes = corners(x + ahead * np.cos(yaw), y + ahead * np.sin(yaw), yaw, vehicle.length_m,
-                        vehicle.width_m)
+    ego_boxes = corners(*ego_footprint(x, y, yaw, vehicle))  # x, y: the CG
     speed = np.asarray(traj["speed_mps"], dtype=float)
     manoeuvre = _text(traj.get("manoeuvre"), n)
     focus_id = _text(traj.get("focus_id"), n)

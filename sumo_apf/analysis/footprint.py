@@ -28,6 +28,8 @@ from typing import NamedTuple
 
 import numpy as np
 
+from sumo_apf.params import VehicleParams
+
 # local corner coordinates in half lengths / half widths, counter-clockwise from the rear-right
 # corner: rear-right, front-right, front-left, rear-left
 _UNIT_X = np.array([-1.0, 1.0, 1.0, -1.0])
@@ -41,6 +43,17 @@ class Rect(NamedTuple):
     yaw_rad: float | np.ndarray
     length_m: float | np.ndarray
     width_m: float | np.ndarray
+
+
+def ego_footprint(x_m, y_m, yaw_rad, vehicle: VehicleParams) -> Rect:
+    """The ego's footprint(s) from its centre of gravity (x, y; floats or arrays): the rectangle's
+    centre lies ``vehicle.centre_ahead_of_cg_m`` ahead of the CG along the heading."""
+    ahead = vehicle.centre_ahead_of_cg_m
+    if isinstance(yaw_rad, float):  # one footprint: math's cos/sin (the loop's hot path)
+        c, s = math.cos(yaw_rad), math.sin(yaw_rad)
+    else:
+        c, s = np.cos(yaw_rad), np.sin(yaw_rad)
+    return Rect(x_m + ahead * c, y_m + ahead * s, yaw_rad, vehicle.length_m, vehicle.width_m)
 
 
 def corners(x_m, y_m, yaw_rad, length_m, width_m) -> np.ndarray:

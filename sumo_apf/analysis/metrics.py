@@ -21,7 +21,7 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
-from sumo_apf.analysis.footprint import half_extents
+from sumo_apf.analysis.footprint import Rect, half_extents
 
 #: metrics.csv / episodes.csv: the episode measures, in the documented order (keys of episode_metrics)
 EPISODE_METRICS: tuple[str, ...] = (
@@ -93,16 +93,16 @@ class EgoTrack:
         return self.time_s.size
 
 
-def leader(ego_x_m: float, ego_y_m: float, ego_yaw_rad: float, ego_length_m: float,
-           ego_width_m: float, x_m, y_m, yaw_rad, length_m, width_m,
-           speed_mps) -> tuple[float, float]:
+def leader(ego: Rect, others: Rect, speed_mps) -> tuple[float, float]:
     """(gap_m, leader_speed_mps) of the nearest vehicle ahead (centre further along X) whose
     footprint's Y extent overlaps the ego's; gap = the X distance from the ego's front to its
     rear, 0 when they overlap; the speed is its component along X. (nan, nan) without a leader.
 
-    The ego's footprint by floats (centre, heading, size), the others' by arrays of shape (N,);
-    Y extents are those of the footprints' axis-aligned bounding boxes, so a vehicle straddling
-    two lanes leads in both."""
+    The ego's footprint by floats (centre, heading, size), the others' by arrays of shape (N,)
+    with their speeds; Y extents are those of the footprints' axis-aligned bounding boxes, so a
+    vehicle straddling two lanes leads in both."""
+    ego_x_m, ego_y_m, ego_yaw_rad, ego_length_m, ego_width_m = ego
+    x_m, y_m, yaw_rad, length_m, width_m = others
     ego_hx, ego_hy = half_extents(ego_yaw_rad, ego_length_m, ego_width_m)
     x = np.asarray(x_m, dtype=float)
     yaw = np.asarray(yaw_rad, dtype=float)

@@ -23,7 +23,7 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 
 from sumo_apf.io import report
-from sumo_apf.analysis.footprint import corners
+from sumo_apf.analysis.footprint import corners, ego_footprint
 from sumo_apf.params import G_MPS2, VehicleParams
 from sumo_apf.snapshot import Road
 
@@ -131,9 +131,7 @@ def _path_figure(traj, actors, road: Road, vehicle: VehicleParams,
     # footprints at the sample times: the ego, the focus actors, the others near the ego then
     steps = _sample_steps(t.size, n_samples)
     yaw = np.radians(_col(traj, "yaw_deg")[steps])
-    off = vehicle.centre_ahead_of_cg_m  # the recorded x, y are the CG: draw the footprint's centre
-    polys = list(corners(x[steps] + off * np.cos(yaw), y[steps] + off * np.sin(yaw), yaw,
-                         vehicle.length_m, vehicle.width_m))
+    polys = list(corners(*ego_footprint(x[steps], y[steps], yaw, vehicle)))  # x, y: the CG
     colours = [_EGO_COLOUR] * len(steps)
     labels = [(x[i], y[i], str(k + 1)) for k, i in enumerate(steps)]
     ids = _actor_ids(actors)

@@ -31,7 +31,6 @@ from pathlib import Path
 from typing import Any, BinaryIO, Callable, Iterable, Mapping, Sequence
 
 import numpy as np
-import pandas as pd
 
 from sumo_apf.errors import InputError
 
@@ -86,6 +85,7 @@ def _table_text(columns: Sequence[str],
     """The CSV text (header and rows) of rows (mappings) or of columns (a mapping of arrays, or
     a pandas DataFrame), through ``DataFrame.to_csv``. Every column must be present; other keys
     are ignored."""
+    import pandas as pd  # here, not at import time: the post-processing imports stay light
     if hasattr(data, "keys"):
         missing = [c for c in columns if c not in data.keys()]
         if missing:

@@ -174,7 +174,6 @@ def simulate(scenario: Scenario, seed: int, keep_tables: bool = True,
     net = load_network()
     road = net.road
     vp = params.vehicle
-    centre_ahead_m = vp.centre_ahead_of_cg_m
     watch = Stopwatch(profile_s)
     rec = _Recorder(scenario.n_steps, keep_tables, params.metrics.actors_radius_m)
     error, ssm_ttc = None, None
@@ -203,10 +202,8 @@ def simulate(scenario: Scenario, seed: int, keep_tables: bool = True,
                 xs, ys, yaws, lens, wids = (seen.x_m, seen.y_m, seen.yaw_rad, seen.length_m,
                                             seen.width_m)
                 speeds = np.hypot(seen.vx_mps, seen.vy_mps)
-                c, s = math.cos(ego.yaw_rad), math.sin(ego.yaw_rad)
-                ego_box = (ego.x_m + centre_ahead_m * c, ego.y_m + centre_ahead_m * s,
-                           ego.yaw_rad, vp.length_m, vp.width_m)
-                others = (xs, ys, yaws, lens, wids)
+                ego_box = footprint.ego_footprint(ego.x_m, ego.y_m, ego.yaw_rad, vp)
+                others = footprint.Rect(xs, ys, yaws, lens, wids)
                 gaps = footprint.distance(ego_box, others) if len(xs) else np.array([math.inf])
                 min_gap = float(gaps.min())
                 hit = min_gap == 0.0  # distance is 0 exactly where the footprints overlap
@@ -223,7 +220,7 @@ def simulate(scenario: Scenario, seed: int, keep_tables: bool = True,
                 rec.safety["edge_margin_m"][k] = float(metrics.edge_margin_m(
                     ego_box[1], ego_box[2], vp.length_m, vp.width_m, road.y_right_m,
                     road.y_left_m))
-                lead_gap, lead_speed = metrics.leader(*ego_box, xs, ys, yaws, lens, wids, speeds)
+                lead_gap, lead_speed = metrics.leader(ego_box, others, speeds)
                 rec.cols["min_gap_m"][k] = min_gap
                 rec.cols["leader_gap_m"][k] = lead_gap
                 rec.safety["leader_speed_mps"][k] = lead_speed
