@@ -158,10 +158,10 @@ def _cmd_gui(args: argparse.Namespace) -> int:
     from sumo_apf.sim.gui_view import GuiView
     from sumo_apf.io.scenario import load_scenario
 
+    _check_display()
     scenario = load_scenario(args.file, _overrides(args.set))
     _check_seed(args.seed)
     view = GuiView(_gui_options(args))
-    _check_display()
     row = run_episode(scenario, args.seed, gui=True, view=view)
     if row["status"] == "error":
         print(f"sumo-apf: error: gui: {row['error']}", file=sys.stderr)
@@ -312,8 +312,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--planners", help="comma-separated planner kinds (default: all four)")
     p.add_argument("--families", help="comma-separated families (default: all)")
     p.add_argument("--out", type=Path, help="output directory (default results/catalogue/)")
-    p.add_argument("--executor", choices=("local", "dask"), default="local",
-                   help="local process pool (default) or Dask")
+    p.add_argument("--executor", choices=("local", "dask"),
+                   help="local process pool (default; Dask with --address)")
     p.add_argument("--workers", type=_at_least_one, help="worker processes")
     p.add_argument("--address", help="a running Dask scheduler, e.g. tcp://host:8786")
     p.add_argument("--resume", action="store_true", help="run only the episodes not yet done")
