@@ -13,6 +13,7 @@ from sumo_apf.planner.plan import LC, Plan
 from sumo_apf.vehicle.dynamics import BicycleModel
 from sumo_apf.vehicle.state import EgoState
 
+
 def lane_change_reference(t_s: np.ndarray, width_m: float, lead_s: float, duration_s: float,
                           period_s: float) -> tuple[np.ndarray, np.ndarray]:
     """Y (m) and Y_dot (m/s) of lane changes by width_m, back and forth: each period_s starts

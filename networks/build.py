@@ -1,6 +1,6 @@
 """Builds the packaged road, sumo_apf/data/two_lane.net.xml, from this folder's two_lane.nod.xml +
-two_lane.edg.xml with SUMO's netconvert: a straight 3000 m road along +X, two 3.75 m lanes centred on y = 0 (spreadType="center":
-lane 0 at y = -1.875, lane 1 at y = +1.875), 120 km/h.
+two_lane.edg.xml with SUMO's netconvert: a straight 3000 m road along +X, two 3.75 m lanes
+centred on y = 0 (spreadType="center": lane 0 at y = -1.875, lane 1 at y = +1.875), 120 km/h.
 
     python networks/build.py [--out PATH]
 

@@ -10,12 +10,12 @@ import math
 import os
 import re
 import sys
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Any, Sequence
+from typing import Any
 
 from sumo_apf.errors import InputError
 from sumo_apf.params import parse_value
-
 
 #: exit status when the reader of our output went away (128 + SIGPIPE, as a shell reports it)
 BROKEN_PIPE_EXIT = 141
@@ -126,8 +126,8 @@ def _check_display() -> None:
 
 
 def _cmd_scenario(args: argparse.Namespace) -> int:
-    from sumo_apf.sim.episode import run_episode
     from sumo_apf.io.scenario import load_scenario
+    from sumo_apf.sim.episode import run_episode
 
     kinds = _sumo_output_kinds(args.sumo_output)
     scenario = load_scenario(args.file, _overrides(args.set))
@@ -154,9 +154,9 @@ def _cmd_scenario(args: argparse.Namespace) -> int:
 
 
 def _cmd_gui(args: argparse.Namespace) -> int:
+    from sumo_apf.io.scenario import load_scenario
     from sumo_apf.sim.episode import run_episode
     from sumo_apf.sim.gui_view import GuiView
-    from sumo_apf.io.scenario import load_scenario
 
     _check_display()
     scenario = load_scenario(args.file, _overrides(args.set))
@@ -226,7 +226,6 @@ def _cmd_catalogue(args: argparse.Namespace) -> int:
 
 def _cmd_bench(args: argparse.Namespace) -> int:
     from sumo_apf.batch.bench import run_bench
-
     from sumo_apf.io.report import check_out_dir
 
     out = args.out or Path("results") / "bench"

@@ -9,11 +9,11 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import Any, Mapping
+from typing import Any
 
 from sumo_apf.errors import InputError
-
 
 G_MPS2 = 9.80665  # standard gravity, for accelerations in g
 

@@ -6,11 +6,26 @@ import numpy as np
 import pytest
 
 from sumo_apf.analysis.footprint import Rect
-
-from sumo_apf.analysis.metrics import (EPISODE_METRICS, METRIC_NAMES, METRICS_COLUMNS, EgoTrack,
-                              density_veh_per_km, drac_series, episode_metrics, episode_row,
-                              error_row, lane_changes, leader, tet, tit, ttc_series,
-                              edge_margin_m, impact_speed_mps, max_abs_rate, max_decel_mps2)
+from sumo_apf.analysis.metrics import (
+    EPISODE_METRICS,
+    METRIC_NAMES,
+    METRICS_COLUMNS,
+    EgoTrack,
+    density_veh_per_km,
+    drac_series,
+    edge_margin_m,
+    episode_metrics,
+    episode_row,
+    error_row,
+    impact_speed_mps,
+    lane_changes,
+    leader,
+    max_abs_rate,
+    max_decel_mps2,
+    tet,
+    tit,
+    ttc_series,
+)
 
 INF = math.inf
 EGO = (0.0, 0.0, 0.0, 4.5, 1.8)     # x, y, yaw, length, width; lane centre y = 0, width 3.75

@@ -13,9 +13,7 @@ import pytest
 
 from sumo_apf.errors import InputError
 from sumo_apf.io import report
-
-from sumo_apf.io.report import (ACTORS_COLUMNS, TRAJECTORY_COLUMNS, append_row, format_cell, read_rows,
-                             write_csv)
+from sumo_apf.io.report import ACTORS_COLUMNS, TRAJECTORY_COLUMNS, append_row, format_cell, read_rows, write_csv
 
 
 def test_contract_columns_first_and_in_order():

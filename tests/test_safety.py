@@ -1,11 +1,12 @@
 """Safety-distance models, eqs (1)-(8), against hand-computed values (Table 1: t_0 = 0.8 s,
 a = 5.47 m/s^2, d_0 = 3 m, T_t = 1 s; lane-change time t = 2.5 s)."""
 import dataclasses
+
 import numpy as np
 import pytest
 
-from sumo_apf.planner import safety_distance as safety
 from sumo_apf.params import Params
+from sumo_apf.planner import safety_distance as safety
 
 P = Params().safety
 BRAKE_20 = 400.0 / (2 * 5.47)  # v^2 / (2 a) at 20 m/s: 36.563 m

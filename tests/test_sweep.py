@@ -15,10 +15,10 @@ from pathlib import Path
 
 import pytest
 
-from sumo_apf.io import report
-from sumo_apf.errors import InputError
 from sumo_apf.analysis.metrics import METRICS_COLUMNS
 from sumo_apf.batch.sweep import load_sweep, run_sweep
+from sumo_apf.errors import InputError
+from sumo_apf.io import report
 
 # modelled on experiments/scenarios/random_overtake.toml, 4 s long
 SHORT_SCENARIO = """

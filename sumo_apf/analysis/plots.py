@@ -17,13 +17,14 @@ registry that could leak, safe inside an interactive session.
 """
 from __future__ import annotations
 
+from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import Any, Mapping, Sequence
+from typing import Any
 
 import numpy as np
 
-from sumo_apf.io import report
 from sumo_apf.analysis.footprint import corners, ego_footprint
+from sumo_apf.io import report
 from sumo_apf.params import G_MPS2, VehicleParams
 from sumo_apf.snapshot import Road
 
@@ -184,8 +185,8 @@ def plot_episode(out_dir: str | Path, traj: Mapping[str, Any], actors: Mapping[s
     """Write path.png, speed_distance.png, steer_ay.png and yaw_sideslip.png into ``out_dir``;
     returns their paths. ``focus_actor``: the actor id(s) whose distance is plotted and which are
     drawn red; ``road``: the lane geometry; ``vehicle``: the ego's size and where its footprint's
-    centre lies from the recorded centre of gravity; footprints are drawn at ``n_samples`` evenly spaced times, of the ego,
-    the focus actors and the others within ``near_m`` of the ego along X."""
+    centre lies from the recorded centre of gravity; footprints are drawn at ``n_samples`` evenly
+    spaced times, of the ego, the focus actors and the others within ``near_m`` of the ego along X."""
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     if len(traj["time_s"]) == 0:

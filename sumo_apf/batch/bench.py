@@ -22,11 +22,11 @@ from pathlib import Path
 
 import numpy as np
 
-from sumo_apf.io import report
 from sumo_apf.control.fuzzy_pid import compare_surrogate
-from sumo_apf.sim.episode import simulate
 from sumo_apf.data import data_file
+from sumo_apf.io import report
 from sumo_apf.io.scenario import Scenario, load_scenario, with_planner
+from sumo_apf.sim.episode import simulate
 
 BENCH_SCENARIO = data_file("bench_overtake.toml")
 BENCH_COLUMNS = ("figure", "value", "unit", "note")
@@ -127,7 +127,8 @@ def sweep_rows(size: BenchSize) -> list[tuple]:
             walls[workers].append(time.perf_counter() - t0)
     one, two = statistics.median(walls[1]), statistics.median(walls[2])
     return [("sweep_speedup_2_workers", one / two, "ratio",
-             f"{2 * size.sweep_seeds} episodes of {size.sweep_duration_s:g} s; 1 worker {one:.1f} s, 2 workers {two:.1f} s")]
+             f"{2 * size.sweep_seeds} episodes of {size.sweep_duration_s:g} s; "
+             f"1 worker {one:.1f} s, 2 workers {two:.1f} s")]
 
 
 def _rss_mb() -> float:

@@ -23,9 +23,10 @@ planners, families, executor).
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Mapping, Sequence
+from typing import Any
 
 from sumo_apf.analysis import catalogue_plots
 from sumo_apf.analysis.metrics import METRICS_COLUMNS, error_row

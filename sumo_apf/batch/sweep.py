@@ -36,7 +36,6 @@ import math
 import re
 import sys
 import threading
-from sumo_apf.io.toml_compat import tomllib
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -45,14 +44,14 @@ from typing import Any
 from tqdm import tqdm
 
 from sumo_apf.analysis import summary, sweep_plots
-from sumo_apf.io import fingerprint, report
-from sumo_apf.errors import InputError
-from sumo_apf.batch.executors import (DEFAULT_TIMEOUT_S, EXECUTOR_KINDS, Executor, ExecutorSpec,
-                                      open_executor)
 from sumo_apf.analysis.metrics import METRIC_NAMES, METRICS_COLUMNS, error_row
+from sumo_apf.batch.executors import DEFAULT_TIMEOUT_S, EXECUTOR_KINDS, Executor, ExecutorSpec, open_executor
+from sumo_apf.errors import InputError
+from sumo_apf.io import fingerprint, report
+from sumo_apf.io.scenario import MAX_SEED, check_one_line, is_valid_key, load_scenario
+from sumo_apf.io.toml_compat import tomllib
 from sumo_apf.sim.episode import run_episode
 from sumo_apf.sim.run_info import write_run_info
-from sumo_apf.io.scenario import MAX_SEED, check_one_line, is_valid_key, load_scenario
 
 #: Documented bounds of a sweep (README, "Failures: what is guaranteed"): outside them, exit 2.
 MAX_SEEDS = 10_000  # seeds per axis point

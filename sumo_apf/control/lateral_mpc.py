@@ -24,8 +24,9 @@ Choices where the paper is silent or differs:
 - Cost: the vx part of the discretised horizon (the powers of the [vy, phi, r, u] transition) is
   kept while vx stays within 1e-3 m/s of the speed it was computed at (a relative model error
   of 1e-3 / vx, 1e-4 at 10 m/s; it moved the steering of the lane-change loop by < 1e-6 rad,
-  far below OSQP's tolerance); the Y row, which carries the heading, is exact every step. Every step then costs two small products besides OSQP's update (a refactorisation: P
-  changes) and solve.
+  far below OSQP's tolerance); the Y row, which carries the heading, is exact every step. Every
+  step then costs two small products besides OSQP's update (a refactorisation: P changes) and
+  solve.
 - The cost (39) penalises all N_c increments; epsilon is shared by the sideslip and lateral
   acceleration bounds, each normalised by its limit (|beta| / beta_max <= 1 + eps); the steering
   angle and rate bounds are hard (always feasible: delta-u = 0 satisfies them).

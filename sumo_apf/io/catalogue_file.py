@@ -28,7 +28,8 @@ A family file::
 Case parameters are those of catalogue.csv (:data:`CASE_PARAMS`). ``[set]`` values are numbers,
 strings, or arithmetic on the case parameters (+ - * / **, parentheses, min, max, abs) written
 as a string, and ``lane_change_time_s(d, D, v_peak)``: the time a scripted lane change of D m at
-peak lateral speed v_peak takes to move d m; a string that is neither a parameter nor arithmetic stays a string. Every case's
+peak lateral speed v_peak takes to move d m; a string that is neither a parameter nor arithmetic
+stays a string. Every case's
 scenario is checked like a scenario file (:mod:`sumo_apf.io.scenario`); any error is one line
 naming the family file and the key.
 """
@@ -39,14 +40,15 @@ import copy
 import itertools
 import math
 import operator
-from sumo_apf.io.toml_compat import tomllib
+from collections.abc import Mapping
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any
 
 from sumo_apf.errors import InputError
 from sumo_apf.io.scenario import apply_overrides, is_valid_key, parse_scenario
+from sumo_apf.io.toml_compat import tomllib
 from sumo_apf.sim.scripted_actors import displacement_time_s
 
 #: catalogue.csv's case-parameter columns, in order

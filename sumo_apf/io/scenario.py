@@ -14,9 +14,10 @@ from __future__ import annotations
 import copy
 import math
 import re
+from collections.abc import Mapping
 from dataclasses import dataclass, replace
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any
 
 import numpy as np
 
@@ -24,8 +25,7 @@ from sumo_apf.errors import InputError
 from sumo_apf.io.toml_compat import tomllib
 from sumo_apf.params import ParamError, Params, build_params, is_param_key, known_keys
 from sumo_apf.sim.network import ACTOR_VTYPES, load_network, vtype_defaults
-from sumo_apf.sim.scripted_actors import (LANE_CHANGE, MANEUVER_KINDS, SPEED, Maneuver,
-                                          speed_pieces, speed_at)
+from sumo_apf.sim.scripted_actors import LANE_CHANGE, MANEUVER_KINDS, SPEED, Maneuver, speed_at, speed_pieces
 
 PLANNERS = ("improved_apf", "classic_apf", "sumo", "careful_driver")
 MAX_SEED: int = 2**31 - 1  # SUMO's --seed is a C int

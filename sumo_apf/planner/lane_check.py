@@ -17,8 +17,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from sumo_apf.planner import safety_distance as safety
 from sumo_apf.params import SafetyParams
+from sumo_apf.planner import safety_distance as safety
 from sumo_apf.planner.obstacles import ObstacleArrays
 from sumo_apf.snapshot import Road
 

@@ -13,7 +13,7 @@ Reference: the paper, Section III, "Road potential field".
 from __future__ import annotations
 
 import math
-from typing import Callable
+from collections.abc import Callable
 
 from sumo_apf.params import ApfParams
 from sumo_apf.snapshot import Road

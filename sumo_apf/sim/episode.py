@@ -19,8 +19,7 @@ import numpy as np
 from sumo_apf.analysis import footprint, metrics
 from sumo_apf.io import report
 from sumo_apf.io.scenario import Scenario, resolve_actors
-from sumo_apf.sim.bridge import (SUMO_OUTPUT_FILES, BridgeConfig, SumoBridge, SumoError,
-                                  SumoOutputs, VehicleSpec)
+from sumo_apf.sim.bridge import SUMO_OUTPUT_FILES, BridgeConfig, SumoBridge, SumoError, SumoOutputs, VehicleSpec
 from sumo_apf.sim.drivers import Decision, make_driver
 from sumo_apf.sim.gui_view import GuiView
 from sumo_apf.sim.network import load_network

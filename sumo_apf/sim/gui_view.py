@@ -40,6 +40,7 @@ from sumo_apf.vehicle.state import EgoState
 
 VIEW_ID = "View #0"
 PATH_WIDTH_M = 0.4
+INFLUENCE_WIDTH_M = 0.2  # the influence circle's outline
 _PATH_ID, _INFLUENCE_ID = "sumo_apf.plan", "sumo_apf.influence"
 _CIRCLE_POINTS = 48
 _TRACI_ERRORS = (traci.TraCIException, traci.FatalTraCIError)

@@ -6,9 +6,16 @@ import numpy as np
 import pytest
 
 from sumo_apf.control import fuzzy_pid
-from sumo_apf.control.fuzzy_pid import (FuzzyPid, compare_surrogate, compile_surface,
-                                        mamdani_surface, ship_surface, surface_grid, surface_key,
-                                        term_triangles)
+from sumo_apf.control.fuzzy_pid import (
+    FuzzyPid,
+    compare_surrogate,
+    compile_surface,
+    mamdani_surface,
+    ship_surface,
+    surface_grid,
+    surface_key,
+    term_triangles,
+)
 from sumo_apf.control.fuzzy_rules import DKD_RULES, DKI_RULES, DKP_RULES, RULE_TABLES, TERMS
 from sumo_apf.params import build_params
 from sumo_apf.vehicle.dynamics import BicycleModel

@@ -3,15 +3,14 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given, strategies as st
-
+from hypothesis import given
+from hypothesis import strategies as st
 from kinematic_loop import DT_S, EGO_SPEED_MPS, LANE0_Y_M, ROAD, car, run
 
 SCENARIO_2 = (car("OB", 50.0, 0, 10.0), car("F", 0.0, 1, 10.0))  # F alongside E
 from sumo_apf.params import Params
 from sumo_apf.planner.attraction import attraction
-from sumo_apf.planner.classic_apf import (ClassicApfPlanner, attractive_potential, repulsive_force,
-                                          repulsive_potential)
+from sumo_apf.planner.classic_apf import ClassicApfPlanner, attractive_potential, repulsive_force, repulsive_potential
 from sumo_apf.planner.plan import LK
 from sumo_apf.snapshot import Snapshot
 from sumo_apf.vehicle.state import EgoState

@@ -1,8 +1,7 @@
 """The LC/LK state machine and the target speed, eq (44)."""
 import pytest
 
-from sumo_apf.planner.decision import (DecisionInputs, DecisionState, candidate_lane, next_state,
-                                       target_speed_mps)
+from sumo_apf.planner.decision import DecisionInputs, DecisionState, candidate_lane, next_state, target_speed_mps
 from sumo_apf.planner.plan import LC, LK
 
 CRUISE = DecisionState(LK, 0)

@@ -6,8 +6,13 @@ import numpy as np
 import pytest
 
 from sumo_apf.params import Params
-from sumo_apf.planner.influence import (influence_range_m, influence_threshold_m, min_turning_radius_m,
-                                        relative_angle_rad, stability_factor_s2pm2)
+from sumo_apf.planner.influence import (
+    influence_range_m,
+    influence_threshold_m,
+    min_turning_radius_m,
+    relative_angle_rad,
+    stability_factor_s2pm2,
+)
 
 P = Params()
 APF = P.apf

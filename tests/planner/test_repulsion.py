@@ -5,7 +5,8 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given, strategies as st
+from hypothesis import given
+from hypothesis import strategies as st
 
 from sumo_apf.params import Params
 from sumo_apf.planner.repulsion import repulsion_parts, repulsive_force, threat_level

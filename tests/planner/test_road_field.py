@@ -4,7 +4,8 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given, strategies as st
+from hypothesis import given
+from hypothesis import strategies as st
 
 from sumo_apf.params import Params
 from sumo_apf.planner.road_field import road_force_y, road_potential

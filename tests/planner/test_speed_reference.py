@@ -4,8 +4,7 @@ import math
 import pytest
 
 from sumo_apf.params import Params, build_params
-from sumo_apf.planner.speed_reference import (Lead, SpeedReference, braking_needs_m,
-                                              comfort_brake_mps2, idm_accel_mps2)
+from sumo_apf.planner.speed_reference import Lead, SpeedReference, braking_needs_m, comfort_brake_mps2, idm_accel_mps2
 
 P = Params()
 SP = P.speed

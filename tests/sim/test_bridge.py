@@ -10,10 +10,10 @@ import libsumo
 import numpy as np
 import pytest
 
-from sumo_apf.sim.frames import front_bumper, nav_angle_deg
 from sumo_apf.params import build_params
 from sumo_apf.sim.bridge import BridgeConfig, SumoBridge, SumoError, VehicleSpec
 from sumo_apf.sim.drivers import SumoDriver
+from sumo_apf.sim.frames import front_bumper, nav_angle_deg
 from sumo_apf.sim.sensing import sense
 from sumo_apf.sim.stopwatch import Stopwatch
 from sumo_apf.sim.traffic import BackgroundTraffic, add_background_traffic

@@ -7,11 +7,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from sumo_apf.io import report
-from sumo_apf.cli import main
 from sumo_apf.analysis.metrics import METRICS_COLUMNS
-from sumo_apf.sim.episode import simulate
+from sumo_apf.cli import main
+from sumo_apf.io import report
 from sumo_apf.io.scenario import load_scenario
+from sumo_apf.sim.episode import simulate
 
 SCENARIOS = Path(__file__).resolve().parents[2] / "experiments" / "scenarios"
 

@@ -68,7 +68,7 @@ def test_real_time_frames_show_the_ego_by_manoeuvre_and_its_path(tmp_path):
     assert (np.abs(patch - ego).max(axis=1) <= 10).all(), patch
     assert np.abs(img[5, col] - ego).max() > 100  # the background there is something else
     # the planned path: its colour on the ego's row, ahead of the ego only
-    path_cols = np.flatnonzero((np.abs(img[row] - np.array(PATH_COLOUR)).max(axis=1) <= 10))
+    path_cols = np.flatnonzero(np.abs(img[row] - np.array(PATH_COLOUR)).max(axis=1) <= 10)
     assert path_cols.size > 0.1 * w and path_cols.min() > col
 
 

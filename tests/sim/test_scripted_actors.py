@@ -4,8 +4,7 @@ import math
 
 import pytest
 
-from sumo_apf.sim.scripted_actors import (Maneuver, ScriptedActor, displacement_time_s,
-                                          lateral_profile, motion_at)
+from sumo_apf.sim.scripted_actors import Maneuver, ScriptedActor, displacement_time_s, lateral_profile, motion_at
 
 LANE_W = 3.75
 
