@@ -12,7 +12,7 @@ import re
 import sys
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Any
+from typing import Any, NoReturn
 
 from sumo_apf.errors import InputError
 from sumo_apf.params import parse_value
@@ -24,7 +24,7 @@ BROKEN_PIPE_EXIT = 141
 class _Parser(argparse.ArgumentParser):
     """argparse whose usage errors are bad input (exit 2, one line)."""
 
-    def error(self, message: str) -> None:  # noqa: D401 - argparse hook
+    def error(self, message: str) -> NoReturn:  # noqa: D401 - argparse hook
         raise InputError(message)
 
 

@@ -89,6 +89,7 @@ class _Scene:
     footprint centre, so the axes stay still."""
 
     def __init__(self, road: Road, view_width_m: float, ego_at: float):
+        from matplotlib.artist import Artist
         from matplotlib.backends.backend_agg import FigureCanvasAgg
         from matplotlib.collections import LineCollection
         from matplotlib.figure import Figure
@@ -112,18 +113,19 @@ class _Scene:
                                road.y_left_m - road.y_right_m, color=_ROAD_GREY, zorder=0))
         for y in (road.y_right_m + _EDGE_INSET_M, road.y_left_m - _EDGE_INSET_M):
             ax.axhline(y, color="white", lw=1.5, zorder=1)
-        legend = [Patch(color=_rgb(COLOURS[m]), label=f"ego: {_NAMES[m]}") for m in COLOURS]
+        legend: list[Artist] = [Patch(color=_rgb(COLOURS[m]), label=f"ego: {_NAMES[m]}")
+                                for m in COLOURS]
         legend += [Patch(color=_rgb(FOCUS_COLOUR), label="followed / yielded to"),
                    Patch(color=_OTHER_COLOUR, label="other vehicles"),
                    Line2D([], [], color=_rgb(PATH_COLOUR), lw=2.5, label="planned path")]
         self.fig.legend(handles=legend, loc="lower center", ncol=len(legend), fontsize=9,
                         frameon=False)
         self._polygon = Polygon
-        self.dividers = ax.add_collection(LineCollection([], colors="white", lw=1.0, zorder=1,
-                                                         animated=True))
+        self.dividers = LineCollection([], colors="white", lw=1.0, zorder=1, animated=True)
+        ax.add_collection(self.dividers)
         self.others: list[Any] = []
-        self.ego = ax.add_patch(Polygon(np.zeros((4, 2)), closed=True, zorder=4, ec="k", lw=0.6,
-                                        animated=True))
+        self.ego = Polygon(np.zeros((4, 2)), closed=True, zorder=4, ec="k", lw=0.6, animated=True)
+        ax.add_patch(self.ego)
         self.path = ax.add_line(Line2D([], [], color=_rgb(PATH_COLOUR), lw=2.5, zorder=5,
                                        solid_capstyle="round", animated=True))
         self.clock = ax.text(0.005, 0.96, "", transform=ax.transAxes, va="top", ha="left",
@@ -172,7 +174,8 @@ class _GifSink:
     """GIF frames through Pillow, each reduced to 64 colours (fast octree, no dithering)."""
 
     def __init__(self, path: Path, fps: float, size: tuple[int, int]):
-        self.path, self.duration_ms, self.frames = path, 1000.0 / fps, []
+        self.path, self.duration_ms = path, 1000.0 / fps
+        self.frames: list[Any] = []
 
     def add(self, rgb: np.ndarray) -> None:
         from PIL import Image
@@ -198,6 +201,7 @@ class _Mp4Sink:
             stdin=subprocess.PIPE, stderr=subprocess.PIPE)
 
     def add(self, rgb: np.ndarray) -> None:
+        assert self._proc.stdin is not None  # opened with stdin=PIPE
         self._proc.stdin.write(rgb.tobytes())
 
     def close(self) -> None:

@@ -80,7 +80,7 @@ class EgoTrack:
         for f in fields(self):
             if f.name == "ssm_min_ttc_s" or getattr(self, f.name) is None:
                 continue
-            value = np.asarray(getattr(self, f.name), dtype=dtypes.get(f.name, float))
+            value: np.ndarray = np.asarray(getattr(self, f.name), dtype=dtypes.get(f.name, float))
             if value.ndim != 1:
                 raise ValueError(f"EgoTrack.{f.name}: expected one value per step, got shape "
                                  f"{value.shape}")

@@ -59,7 +59,7 @@ def closed_loop_rows(size: BenchSize, seed: int = 0) -> tuple[list[tuple], dict[
     """Interleaved closed-loop and bare-SUMO episodes: step costs, MPC figures, the profile."""
     ours = bench_scenario(size.duration_s)
     bare = with_planner(ours, "sumo")
-    step_ms = {"ours": [], "bare": []}
+    step_ms: dict[str, list[float]] = {"ours": [], "bare": []}
     profile_s: dict[str, float] = {}
     solve_ms: list[np.ndarray] = []
     solved: list[np.ndarray] = []
@@ -67,15 +67,16 @@ def closed_loop_rows(size: BenchSize, seed: int = 0) -> tuple[list[tuple], dict[
     for _ in range(size.repeats):
         for label, scenario in (("ours", ours), ("bare", bare)):
             prof: dict[str, float] = {}
-            result = simulate(scenario, seed, keep_tables=True, profile_s=prof)
-            n = len(result.trajectory["time_s"])
+            traj = simulate(scenario, seed, keep_tables=True, profile_s=prof).trajectory
+            assert traj is not None  # keep_tables
+            n = len(traj["time_s"])
             step_ms[label].append(1e3 * sum(prof.values()) / n)
             if label == "ours":
                 steps += n
                 for k, v in prof.items():
                     profile_s[k] = profile_s.get(k, 0.0) + v
-                solve_ms.append(np.asarray(result.trajectory["mpc_solve_ms"], dtype=float))
-                solved.append(np.array([s == "solved" for s in result.trajectory["mpc_status"]]))
+                solve_ms.append(np.asarray(traj["mpc_solve_ms"], dtype=float))
+                solved.append(np.array([s == "solved" for s in traj["mpc_status"]]))
     ours_ms, bare_ms = statistics.median(step_ms["ours"]), statistics.median(step_ms["bare"])
     all_solve = np.concatenate(solve_ms)
     note = f"{size.repeats} interleaved episodes each, {size.duration_s:g} s, seed {seed}, 1200 veh/h/lane"

@@ -106,7 +106,8 @@ def load_families(names: Sequence[str] | None) -> list[Family]:
 
 def _tasks(families: Sequence[Family], planners: Sequence[str], quick: bool,
            timeout_s: float | None) -> tuple[list[tuple[tuple[tuple[str, ...], int], CaseTask]], dict[tuple, Case]]:
-    pairs, cases = [], {}
+    pairs: list[tuple[tuple[tuple[str, ...], int], CaseTask]] = []
+    cases: dict[tuple, Case] = {}
     for fam in families:
         for case in fam.quick_cases if quick else fam.cases:
             for planner in planners:
@@ -137,7 +138,7 @@ def catalogue_rows(episodes: Sequence[Mapping[str, Any]], cases: Mapping[tuple, 
         rows.append({"family": r["family"], "case": r["case"], "adjacent": r["adjacent"],
                      **{p: params.get(p) for p in CASE_PARAMS}, "planner": r["planner"],
                      "outcome": _outcome(r["status"]),
-                     "preventable": {"avoided": 1, "collision": 0}.get(ref),
+                     "preventable": {"avoided": 1, "collision": 0}.get(ref) if ref else None,
                      **{c: r[c] for c in METRICS_COLUMNS if c != "planner"}})
     return rows
 

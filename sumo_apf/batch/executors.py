@@ -175,6 +175,7 @@ class LocalExecutor:
         limit_s = kill_after_s(self.timeout_s) if self.timeout_s is not None else None
 
         def submit(i: int) -> None:
+            assert self._pool is not None  # rebuilt after a kill, never cleared while running
             in_flight[self._pool.submit(_report_start, fn, i, items[i])] = i
 
         while pending or suspects or in_flight:
@@ -193,7 +194,7 @@ class LocalExecutor:
                     wait_s = min(wait_s, _POLL_S)
                 wait_s = max(wait_s, 0.0)
             done, _ = wait(in_flight, timeout=wait_s, return_when=FIRST_COMPLETED)
-            if not done:
+            if not done and limit_s is not None:
                 now = time.monotonic()
                 late = [f for f, i in in_flight.items()
                         if i in started and now - started[i] >= limit_s]

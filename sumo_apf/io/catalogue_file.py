@@ -40,7 +40,7 @@ import copy
 import itertools
 import math
 import operator
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
@@ -65,7 +65,8 @@ _OPS = {ast.Add: operator.add, ast.Sub: operator.sub, ast.Mult: operator.mul,
         ast.Div: operator.truediv, ast.Pow: operator.pow}
 #: functions of [set] expressions; lane_change_time_s(d, D, v_peak): when a lane change of D m
 #: at peak lateral speed v_peak has moved d m (sim/scripted_actors.py's profile)
-_FUNCS = {"min": min, "max": max, "abs": abs, "lane_change_time_s": displacement_time_s}
+_FUNCS: dict[str, Callable[..., float]] = {"min": min, "max": max, "abs": abs,
+                                           "lane_change_time_s": displacement_time_s}
 
 
 @dataclass(frozen=True)

@@ -29,7 +29,7 @@ import tempfile
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from numbers import Integral, Real
 from pathlib import Path
-from typing import Any, BinaryIO
+from typing import Any, BinaryIO, cast
 
 import numpy as np
 
@@ -91,7 +91,8 @@ def _table_text(columns: Sequence[str],
         missing = [c for c in columns if c not in data.keys()]
         if missing:
             raise KeyError(f"table lacks the columns {missing}")
-        cells = {c: _column(data[c]) for c in columns}
+        table = cast(Mapping[str, Any], data)
+        cells = {c: _column(table[c]) for c in columns}
         lengths = {len(v) for v in cells.values()}
         if len(lengths) > 1:
             raise ValueError(f"columns of different lengths: "

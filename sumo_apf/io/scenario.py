@@ -180,7 +180,8 @@ def is_valid_key(key: str) -> bool:
         if len(parts) == 4 and parts[1] == "maneuvers":  # actors.CI.maneuvers.0.at_s
             return parts[2].isdigit() and parts[3] in _MANEUVER
         return len(parts) == 2 and parts[1] in _ACTOR and parts[1] != "maneuvers"
-    schema = {"ego": _EGO, "traffic": _TRAFFIC, "planner": _PLANNER}.get(head)
+    tables: dict[str, Mapping[str, Any]] = {"ego": _EGO, "traffic": _TRAFFIC, "planner": _PLANNER}
+    schema = tables.get(head)
     return schema is not None and rest in schema
 
 

@@ -158,9 +158,9 @@ class ImprovedApfPlanner:
             cap = math.nan
         else:
             path, t = self._path(field, snap, target, limits, goal_y)
-            touched = touched_ahead(obs, path.x_m, path.y_m, path.yaw_rad, t, p.vehicle.length_m,
-                                    p.vehicle.width_m)
-            cap = float(np.maximum(obs.vx_mps[touched], 0.0).min()) if touched.any() else math.nan
+            mask = touched_ahead(obs, path.x_m, path.y_m, path.yaw_rad, t, p.vehicle.length_m,
+                                 p.vehicle.width_m)
+            cap = float(np.maximum(obs.vx_mps[mask], 0.0).min()) if mask.any() else math.nan
             if cap < target:                                  # the footprint cap (paper's form off)
                 target = cap
                 path, t = self._path(field, snap, target, limits, goal_y)

@@ -36,8 +36,9 @@ class ObstacleArrays:
         """The arrays of a snapshot's obstacles."""
         rows = np.array([(o.x_m, o.y_m, o.vx_mps, o.vy_mps, o.yaw_rad, o.length_m, o.width_m, o.mass_kg)
                          for o in obstacles], dtype=float).reshape(len(obstacles), 8)
-        cols = rows.T
-        return cls(*cols, *half_extents(cols[4], cols[5], cols[6]))
+        x, y, vx, vy, yaw, length, width, mass = rows.T
+        half_x, half_y = half_extents(yaw, length, width)
+        return cls(x, y, vx, vy, yaw, length, width, mass, half_x, half_y)
 
     @property
     def n(self) -> int:

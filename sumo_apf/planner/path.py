@@ -175,7 +175,7 @@ def roll_out(field: Field, ego: EgoState, speeds_mps: np.ndarray, dt_s: float,
             break
         xs, ys, vxs, vys = _integrate(field, *start, speeds, dt_s, bounds, fx.tolist(), fy.tolist(),
                                       coupling.tolist(), *extra)
-    vxs, vys = np.array(vxs), np.array(vys)
-    yaw = np.where(np.hypot(vxs, vys) > 0.0, np.arctan2(vys, vxs), ego.yaw_rad)
+    vx, vy = np.array(vxs), np.array(vys)
+    yaw = np.where(np.hypot(vx, vy) > 0.0, np.arctan2(vy, vx), ego.yaw_rad)
     yaw[0] = ego.yaw_rad
-    return Path(np.array(xs), np.array(ys), yaw, vxs, vys)
+    return Path(np.array(xs), np.array(ys), yaw, vx, vy)

@@ -131,7 +131,8 @@ class _Recorder:
 
     def actors(self) -> dict[str, Any]:
         """The actors table (column -> values)."""
-        cols = list(zip(*self.actor_rows)) if self.actor_rows else [[] for _ in report.ACTORS_COLUMNS]
+        cols: list[Any] = (list(zip(*self.actor_rows)) if self.actor_rows
+                           else [[] for _ in report.ACTORS_COLUMNS])
         return dict(zip(report.ACTORS_COLUMNS, cols))
 
 
@@ -369,12 +370,14 @@ def write_outputs(out_dir: Path, result: EpisodeResult, plots: bool, scenario: S
     """trajectory.csv, actors.csv, metrics.csv, run_info.csv and the figures, staged and then put
     in ``out_dir`` as a set (report.commit_outputs) with the staged files named in ``keep`` (SUMO's
     own outputs): an earlier run's figures do not outlive it."""
+    if result.trajectory is None or result.actors is None:
+        raise ValueError("write_outputs: the result was simulated without its tables")
     staging = report.begin_outputs(out_dir, keep=keep)
     write_run_info(staging, **(run_info or {}))
     report.write_csv(staging / "trajectory.csv", report.TRAJECTORY_COLUMNS, result.trajectory)
     report.write_csv(staging / "actors.csv", report.ACTORS_COLUMNS, result.actors)
     report.write_csv(staging / "metrics.csv", metrics.METRICS_COLUMNS, [result.row])
-    if plots and result.trajectory and len(result.trajectory["time_s"]):
+    if plots and len(result.trajectory["time_s"]):
         from sumo_apf.analysis import plots as figures
         figures.plot_episode(staging, result.trajectory, result.actors, load_network().road,
                              scenario.params.vehicle)

@@ -150,7 +150,7 @@ class GuiView:
     # ---- drawing ----------------------------------------------------------------------------
     def _draw_path(self, decision: Decision) -> None:
         """The plan's path (drivers without one, SUMO's own: none)."""
-        if decision.path_x_m is None:
+        if decision.path_x_m is None or decision.path_y_m is None:
             return
         shape = list(zip(decision.path_x_m.tolist(), decision.path_y_m.tolist()))
         polygon = self._api.polygon

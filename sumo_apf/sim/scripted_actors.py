@@ -29,13 +29,14 @@ MANEUVER_KINDS = (LANE_CHANGE, SPEED)
 @dataclass(frozen=True)
 class Maneuver:
     """One scripted manoeuvre (validated by :mod:`sumo_apf.io.scenario`). ``lane_change`` uses
-    ``to_lane`` and ``lateral_speed_mps``; ``speed`` uses ``to_kmh`` and ``accel_mps2``."""
+    ``to_lane`` and ``lateral_speed_mps``; ``speed`` uses ``to_kmh`` and ``accel_mps2`` (the other
+    kind's fields keep their unused defaults)."""
     at_s: float
     kind: str
-    to_lane: int | None = None
-    lateral_speed_mps: float | None = None
-    to_kmh: float | None = None
-    accel_mps2: float | None = None
+    to_lane: int = -1
+    lateral_speed_mps: float = 0.0
+    to_kmh: float = 0.0
+    accel_mps2: float = 0.0
 
 
 @dataclass(frozen=True)
