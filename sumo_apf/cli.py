@@ -1,4 +1,4 @@
-"""The ``sumo-apf`` command line (CONTRACT.md): scenario, sweep, catalogue, bench, gui (and params).
+"""The ``sumo-apf`` command line (docs/cli.md): scenario, sweep, catalogue, bench, gui (and params).
 
 Exit codes: 0 success (a collision is a result), 2 bad input (one line on stderr naming the file,
 the key and what is wrong; nothing written), 1 an internal error.
@@ -10,13 +10,13 @@ import math
 import os
 import re
 import sys
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Any, Sequence
+from typing import Any, NoReturn
 
 from sumo_apf.errors import InputError
 from sumo_apf.params import parse_value
 from sumo_apf.threads import use_one_thread
-
 
 #: exit status when the reader of our output went away (128 + SIGPIPE, as a shell reports it)
 BROKEN_PIPE_EXIT = 141
@@ -25,7 +25,7 @@ BROKEN_PIPE_EXIT = 141
 class _Parser(argparse.ArgumentParser):
     """argparse whose usage errors are bad input (exit 2, one line)."""
 
-    def error(self, message: str) -> None:  # noqa: D401 - argparse hook
+    def error(self, message: str) -> NoReturn:  # noqa: D401 - argparse hook
         raise InputError(message)
 
 
@@ -127,8 +127,8 @@ def _check_display() -> None:
 
 
 def _cmd_scenario(args: argparse.Namespace) -> int:
-    from sumo_apf.sim.episode import run_episode
     from sumo_apf.io.scenario import load_scenario
+    from sumo_apf.sim.episode import run_episode
 
     kinds = _sumo_output_kinds(args.sumo_output)
     scenario = load_scenario(args.file, _overrides(args.set))
@@ -155,9 +155,9 @@ def _cmd_scenario(args: argparse.Namespace) -> int:
 
 
 def _cmd_gui(args: argparse.Namespace) -> int:
+    from sumo_apf.io.scenario import load_scenario
     from sumo_apf.sim.episode import run_episode
     from sumo_apf.sim.gui_view import GuiView
-    from sumo_apf.io.scenario import load_scenario
 
     scenario = load_scenario(args.file, _overrides(args.set))
     _check_seed(args.seed)
@@ -228,7 +228,6 @@ def _cmd_catalogue(args: argparse.Namespace) -> int:
 
 def _cmd_bench(args: argparse.Namespace) -> int:
     from sumo_apf.batch.bench import run_bench
-
     from sumo_apf.io.report import check_out_dir
 
     out = args.out or Path("results") / "bench"

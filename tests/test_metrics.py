@@ -5,10 +5,27 @@ import math
 import numpy as np
 import pytest
 
-from sumo_apf.analysis.metrics import (EPISODE_METRICS, METRIC_NAMES, METRICS_COLUMNS, EgoTrack,
-                              density_veh_per_km, drac_series, episode_metrics, episode_row,
-                              error_row, lane_changes, leader, tet, tit, ttc_series,
-                              edge_margin_m, impact_speed_mps, max_abs_rate, max_decel_mps2)
+from sumo_apf.analysis.footprint import Rect
+from sumo_apf.analysis.metrics import (
+    EPISODE_METRICS,
+    METRIC_NAMES,
+    METRICS_COLUMNS,
+    EgoTrack,
+    density_veh_per_km,
+    drac_series,
+    edge_margin_m,
+    episode_metrics,
+    episode_row,
+    error_row,
+    impact_speed_mps,
+    lane_changes,
+    leader,
+    max_abs_rate,
+    max_decel_mps2,
+    tet,
+    tit,
+    ttc_series,
+)
 
 INF = math.inf
 EGO = (0.0, 0.0, 0.0, 4.5, 1.8)     # x, y, yaw, length, width; lane centre y = 0, width 3.75
@@ -16,7 +33,8 @@ EGO = (0.0, 0.0, 0.0, 4.5, 1.8)     # x, y, yaw, length, width; lane centre y = 
 
 def _leader(*rows):
     """leader() of EGO among (x, y, yaw, length, width, speed) rows."""
-    return leader(*EGO, *(np.array(c, dtype=float).reshape(-1) for c in zip(*rows)))
+    *others, speeds = (np.array(c, dtype=float).reshape(-1) for c in zip(*rows))
+    return leader(Rect(*EGO), Rect(*others), speeds)
 
 
 def test_contract_columns():
@@ -79,7 +97,7 @@ def test_leader_uses_the_rotated_footprint_and_the_speed_along_the_road():
 def test_overlapping_leader_has_zero_gap_and_no_leader_is_nan():
     assert _leader((3.0, 0.0, 0.0, 4.5, 1.8, 10.0)) == (0.0, 10.0)
     assert all(math.isnan(v) for v in _leader((-30.0, 0.0, 0.0, 4.5, 1.8, 10.0)))
-    assert all(math.isnan(v) for v in leader(*EGO, *(np.empty(0),) * 6))
+    assert all(math.isnan(v) for v in leader(Rect(*EGO), Rect(*(np.empty(0),) * 5), np.empty(0)))
 
 
 def test_density_and_lane_changes():

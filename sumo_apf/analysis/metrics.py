@@ -6,7 +6,7 @@
   (TTC* - TTC) dt there.
 - DRAC (deceleration rate to avoid the crash): Cooper & Ferguson, Traffic Engineering & Control 17
   (1976) 306-309: (v_ego - v_leader)^2 / (2 gap) while closing.
-- The leader (CONTRACT.md): the nearest vehicle ahead whose footprint overlaps the ego's
+- The leader (docs/file-formats.md): the nearest vehicle ahead whose footprint overlaps the ego's
   laterally; gap = bumper-to-bumper distance to it, along the road (X).
 
 Speeds in TTC and DRAC are components along the road (X), as the gap is: the ego's is
@@ -21,9 +21,9 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
-from sumo_apf.analysis.footprint import half_extents
+from sumo_apf.analysis.footprint import Rect, half_extents
 
-#: metrics.csv / episodes.csv: the episode measures, in CONTRACT order (keys of episode_metrics)
+#: metrics.csv / episodes.csv: the episode measures, in the documented order (keys of episode_metrics)
 EPISODE_METRICS: tuple[str, ...] = (
     "collision", "min_ttc_s", "tet_s", "tit_s2", "max_drac_mps2", "min_gap_m", "max_abs_ay_mps2",
     "max_abs_steer_deg", "max_abs_yaw_deg", "max_abs_sideslip_deg", "max_abs_jerk_mps3",
@@ -32,7 +32,7 @@ _RUN_COLUMNS: tuple[str, ...] = ("ego_length_m", "ego_width_m", "sim_time_s", "w
 #: the measures added after the run columns (impact, braking, lateral jerk, road edges)
 EXTRA_METRICS: tuple[str, ...] = (
     "impact_speed_mps", "max_decel_mps2", "max_abs_lat_jerk_mps3", "min_edge_margin_m")
-#: the exact ordered columns of CONTRACT's metrics.csv (episodes.csv puts axis columns first)
+#: the exact ordered columns of metrics.csv (episodes.csv puts axis columns first)
 METRICS_COLUMNS: tuple[str, ...] = (
     ("scenario", "planner", "seed", "status", "error") + EPISODE_METRICS + _RUN_COLUMNS
     + EXTRA_METRICS)
@@ -80,7 +80,7 @@ class EgoTrack:
         for f in fields(self):
             if f.name == "ssm_min_ttc_s" or getattr(self, f.name) is None:
                 continue
-            value = np.asarray(getattr(self, f.name), dtype=dtypes.get(f.name, float))
+            value: np.ndarray = np.asarray(getattr(self, f.name), dtype=dtypes.get(f.name, float))
             if value.ndim != 1:
                 raise ValueError(f"EgoTrack.{f.name}: expected one value per step, got shape "
                                  f"{value.shape}")
@@ -93,16 +93,16 @@ class EgoTrack:
         return self.time_s.size
 
 
-def leader(ego_x_m: float, ego_y_m: float, ego_yaw_rad: float, ego_length_m: float,
-           ego_width_m: float, x_m, y_m, yaw_rad, length_m, width_m,
-           speed_mps) -> tuple[float, float]:
+def leader(ego: Rect, others: Rect, speed_mps) -> tuple[float, float]:
     """(gap_m, leader_speed_mps) of the nearest vehicle ahead (centre further along X) whose
     footprint's Y extent overlaps the ego's; gap = the X distance from the ego's front to its
     rear, 0 when they overlap; the speed is its component along X. (nan, nan) without a leader.
 
-    The ego's footprint by floats (centre, heading, size), the others' by arrays of shape (N,);
-    Y extents are those of the footprints' axis-aligned bounding boxes, so a vehicle straddling
-    two lanes leads in both."""
+    The ego's footprint by floats (centre, heading, size), the others' by arrays of shape (N,)
+    with their speeds; Y extents are those of the footprints' axis-aligned bounding boxes, so a
+    vehicle straddling two lanes leads in both."""
+    ego_x_m, ego_y_m, ego_yaw_rad, ego_length_m, ego_width_m = ego
+    x_m, y_m, yaw_rad, length_m, width_m = others
     ego_hx, ego_hy = half_extents(ego_yaw_rad, ego_length_m, ego_width_m)
     x = np.asarray(x_m, dtype=float)
     yaw = np.asarray(yaw_rad, dtype=float)

@@ -13,7 +13,6 @@ import numpy as np
 from sumo_apf.analysis.footprint import half_extents
 from sumo_apf.snapshot import Obstacle, Road
 
-
 _LAST_CONVERTED: list = []  # [obstacles tuple, its ObstacleArrays] of the last ObstacleArrays.of
 
 
@@ -44,8 +43,8 @@ class ObstacleArrays:
             return last[1]
         rows = np.array([(o.x_m, o.y_m, o.vx_mps, o.vy_mps, o.yaw_rad, o.length_m, o.width_m, o.mass_kg)
                          for o in obstacles], dtype=float).reshape(len(obstacles), 8)
-        cols = rows.T
-        arrays = cls(*cols, *half_extents(cols[4], cols[5], cols[6]))
+        x, y, vx, vy, yaw, length, width, mass = rows.T
+        arrays = cls(x, y, vx, vy, yaw, length, width, mass, *half_extents(yaw, length, width))
         _LAST_CONVERTED[:] = (obstacles, arrays)
         return arrays
 

@@ -19,8 +19,7 @@ import numpy as np
 from sumo_apf.analysis import footprint, metrics
 from sumo_apf.io import report
 from sumo_apf.io.scenario import Scenario, resolve_actors
-from sumo_apf.sim.bridge import (SUMO_OUTPUT_FILES, BridgeConfig, SumoBridge, SumoError,
-                                  SumoOutputs, VehicleSpec)
+from sumo_apf.sim.bridge import SUMO_OUTPUT_FILES, BridgeConfig, SumoBridge, SumoError, SumoOutputs, VehicleSpec
 from sumo_apf.sim.drivers import Decision, make_driver
 from sumo_apf.sim.gui_view import GuiView
 from sumo_apf.sim.network import load_network
@@ -132,7 +131,8 @@ class _Recorder:
 
     def actors(self) -> dict[str, Any]:
         """The actors table (column -> values)."""
-        cols = list(zip(*self.actor_rows)) if self.actor_rows else [[] for _ in report.ACTORS_COLUMNS]
+        cols: list[Any] = (list(zip(*self.actor_rows)) if self.actor_rows
+                           else [[] for _ in report.ACTORS_COLUMNS])
         return dict(zip(report.ACTORS_COLUMNS, cols))
 
 
@@ -178,7 +178,6 @@ def simulate(scenario: Scenario, seed: int, keep_tables: bool = True,
     net = load_network()
     road = net.road
     vp = params.vehicle
-    centre_ahead_m = vp.centre_ahead_of_cg_m
     watch = Stopwatch(profile_s)
     rec = _Recorder(scenario.n_steps, keep_tables, params.metrics.actors_radius_m)
     error, ssm_ttc = None, None
@@ -207,10 +206,8 @@ def simulate(scenario: Scenario, seed: int, keep_tables: bool = True,
                 xs, ys, yaws, lens, wids = (seen.x_m, seen.y_m, seen.yaw_rad, seen.length_m,
                                             seen.width_m)
                 speeds = np.hypot(seen.vx_mps, seen.vy_mps)
-                c, s = math.cos(ego.yaw_rad), math.sin(ego.yaw_rad)
-                ego_box = (ego.x_m + centre_ahead_m * c, ego.y_m + centre_ahead_m * s,
-                           ego.yaw_rad, vp.length_m, vp.width_m)
-                others = (xs, ys, yaws, lens, wids)
+                ego_box = footprint.ego_footprint(ego.x_m, ego.y_m, ego.yaw_rad, vp)
+                others = footprint.Rect(xs, ys, yaws, lens, wids)
                 gaps = footprint.distance(ego_box, others) if len(xs) else np.array([math.inf])
                 min_gap = float(gaps.min())
                 hit = min_gap == 0.0  # distance is 0 exactly where the footprints overlap
@@ -227,7 +224,7 @@ def simulate(scenario: Scenario, seed: int, keep_tables: bool = True,
                 rec.safety["edge_margin_m"][k] = float(metrics.edge_margin_m(
                     ego_box[1], ego_box[2], vp.length_m, vp.width_m, road.y_right_m,
                     road.y_left_m))
-                lead_gap, lead_speed = metrics.leader(*ego_box, xs, ys, yaws, lens, wids, speeds)
+                lead_gap, lead_speed = metrics.leader(ego_box, others, speeds)
                 rec.cols["min_gap_m"][k] = min_gap
                 rec.cols["leader_gap_m"][k] = lead_gap
                 rec.safety["leader_speed_mps"][k] = lead_speed
@@ -382,12 +379,14 @@ def write_outputs(out_dir: Path, result: EpisodeResult, plots: bool, scenario: S
     """trajectory.csv, actors.csv, metrics.csv, run_info.csv and the figures, staged and then put
     in ``out_dir`` as a set (report.commit_outputs) with the staged files named in ``keep`` (SUMO's
     own outputs): an earlier run's figures do not outlive it."""
+    if result.trajectory is None or result.actors is None:
+        raise ValueError("write_outputs: the result was simulated without its tables")
     staging = report.begin_outputs(out_dir, keep=keep)
     write_run_info(staging, **(run_info or {}))
     report.write_csv(staging / "trajectory.csv", report.TRAJECTORY_COLUMNS, result.trajectory)
     report.write_csv(staging / "actors.csv", report.ACTORS_COLUMNS, result.actors)
     report.write_csv(staging / "metrics.csv", metrics.METRICS_COLUMNS, [result.row])
-    if plots and result.trajectory and len(result.trajectory["time_s"]):
+    if plots and len(result.trajectory["time_s"]):
         from sumo_apf.analysis import plots as figures
         figures.plot_episode(staging, result.trajectory, result.actors, load_network().road,
                              scenario.params.vehicle)

@@ -39,6 +39,7 @@ from sumo_apf.vehicle.state import EgoState
 
 VIEW_ID = "View #0"
 PATH_WIDTH_M = 0.4
+INFLUENCE_WIDTH_M = 0.2  # the influence circle's outline
 _PATH_ID, _INFLUENCE_ID = "sumo_apf.plan", "sumo_apf.influence"
 _CIRCLE_POINTS = 48
 _TRACI_ERRORS = (traci.TraCIException, traci.FatalTraCIError)
@@ -148,7 +149,7 @@ class GuiView:
     # ---- drawing ----------------------------------------------------------------------------
     def _draw_path(self, decision: Decision) -> None:
         """The plan's path (drivers without one, SUMO's own: none)."""
-        if decision.path_x_m is None:
+        if decision.path_x_m is None or decision.path_y_m is None:
             return
         shape = list(zip(decision.path_x_m.tolist(), decision.path_y_m.tolist()))
         polygon = self._api.polygon
