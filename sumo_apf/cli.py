@@ -1,4 +1,4 @@
-"""The ``sumo-apf`` command line (CONTRACT.md): scenario, sweep, catalogue, bench, gui (and params).
+"""The ``sumo-apf`` command line (docs/cli.md): scenario, sweep, catalogue, bench, gui (and params).
 
 Exit codes: 0 success (a collision is a result), 2 bad input (one line on stderr naming the file,
 the key and what is wrong; nothing written), 1 an internal error.
@@ -10,12 +10,13 @@ import math
 import os
 import re
 import sys
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Any, Sequence
+from typing import Any, NoReturn
 
 from sumo_apf.errors import InputError
 from sumo_apf.params import parse_value
-
+from sumo_apf.threads import use_one_thread
 
 #: exit status when the reader of our output went away (128 + SIGPIPE, as a shell reports it)
 BROKEN_PIPE_EXIT = 141
@@ -24,7 +25,7 @@ BROKEN_PIPE_EXIT = 141
 class _Parser(argparse.ArgumentParser):
     """argparse whose usage errors are bad input (exit 2, one line)."""
 
-    def error(self, message: str) -> None:  # noqa: D401 - argparse hook
+    def error(self, message: str) -> NoReturn:  # noqa: D401 - argparse hook
         raise InputError(message)
 
 
@@ -126,8 +127,8 @@ def _check_display() -> None:
 
 
 def _cmd_scenario(args: argparse.Namespace) -> int:
-    from sumo_apf.sim.episode import run_episode
     from sumo_apf.io.scenario import load_scenario
+    from sumo_apf.sim.episode import run_episode
 
     kinds = _sumo_output_kinds(args.sumo_output)
     scenario = load_scenario(args.file, _overrides(args.set))
@@ -154,14 +155,15 @@ def _cmd_scenario(args: argparse.Namespace) -> int:
 
 
 def _cmd_gui(args: argparse.Namespace) -> int:
+    from sumo_apf.io.scenario import load_scenario
     from sumo_apf.sim.episode import run_episode
     from sumo_apf.sim.gui_view import GuiView
-    from sumo_apf.io.scenario import load_scenario
 
     scenario = load_scenario(args.file, _overrides(args.set))
     _check_seed(args.seed)
-    view = GuiView(_gui_options(args))
+    options = _gui_options(args)
     _check_display()  # after the inputs: a bad option is named even without a display
+    view = GuiView(options)
     row = run_episode(scenario, args.seed, gui=True, view=view)
     if row["status"] == "error":
         print(f"sumo-apf: error: gui: {row['error']}", file=sys.stderr)
@@ -226,7 +228,6 @@ def _cmd_catalogue(args: argparse.Namespace) -> int:
 
 def _cmd_bench(args: argparse.Namespace) -> int:
     from sumo_apf.batch.bench import run_bench
-
     from sumo_apf.io.report import check_out_dir
 
     out = args.out or Path("results") / "bench"
@@ -334,6 +335,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of ``sumo-apf``."""
+    use_one_thread()  # before anything imports numpy (sumo_apf/threads.py)
     try:
         args = build_parser().parse_args(argv)
         code = args.run(args)

@@ -1,4 +1,4 @@
-"""CSV writing (sumo_apf.io.report): CONTRACT columns, cell formats, atomic and streaming writes."""
+"""CSV writing (sumo_apf.io.report): required columns, cell formats, atomic and streaming writes."""
 import csv
 import math
 import os
@@ -13,9 +13,7 @@ import pytest
 
 from sumo_apf.errors import InputError
 from sumo_apf.io import report
-
-from sumo_apf.io.report import (ACTORS_COLUMNS, TRAJECTORY_COLUMNS, append_row, format_cell, read_rows,
-                             write_csv)
+from sumo_apf.io.report import ACTORS_COLUMNS, TRAJECTORY_COLUMNS, append_row, format_cell, read_rows, write_csv
 
 
 def test_contract_columns_first_and_in_order():
@@ -97,6 +95,7 @@ def test_readers_never_see_a_partial_file(tmp_path):
     writer = textwrap.dedent(f"""
         import numpy as np, time
         from sumo_apf.io.report import write_csv
+        write_csv({str(target) + ".warm"!r}, ("i",), {{"i": np.arange(1)}})  # imports done
         end = time.monotonic() + 1.5
         k = 0
         while time.monotonic() < end:
@@ -115,7 +114,8 @@ def test_readers_never_see_a_partial_file(tmp_path):
         reads += 1
     assert proc.returncode == 0
     assert int(proc.stdout.read()) >= 4 and reads >= 10 and len(seen) == 2
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["table.csv", "v1.csv", "v2.csv"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["table.csv", "table.csv.warm", "v1.csv",
+                                                          "v2.csv"]
 
 
 def test_append_row_writes_the_header_once_and_checks_it(tmp_path):

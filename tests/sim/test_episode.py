@@ -7,11 +7,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from sumo_apf.io import report
-from sumo_apf.cli import main
 from sumo_apf.analysis.metrics import METRICS_COLUMNS
-from sumo_apf.sim.episode import simulate
+from sumo_apf.cli import main
+from sumo_apf.io import report
 from sumo_apf.io.scenario import load_scenario
+from sumo_apf.sim.episode import simulate
 
 SCENARIOS = Path(__file__).resolve().parents[2] / "experiments" / "scenarios"
 
@@ -111,7 +111,7 @@ def test_scenario_command_writes_the_contract_files(tmp_path):
                  "--set", "duration_s=3"]) == 0
     with open(out / "trajectory.csv") as f:
         header = next(csv.reader(f))
-    assert header[:len(report.TRAJECTORY_CONTRACT_COLUMNS)] == list(report.TRAJECTORY_CONTRACT_COLUMNS)
+    assert header[:len(report.TRAJECTORY_REQUIRED_COLUMNS)] == list(report.TRAJECTORY_REQUIRED_COLUMNS)
     with open(out / "actors.csv") as f:
         rows = list(csv.DictReader(f))
     assert list(rows[0]) == list(report.ACTORS_COLUMNS) and {r["id"] for r in rows} == {"OB"}
@@ -157,7 +157,5 @@ def test_a_rerun_without_plots_leaves_no_earlier_figures(tmp_path):
     assert main(argv) == 0
     assert len(list(out.glob("*.png"))) == 4
     assert main(argv + ["--no-plots"]) == 0
-    names = sorted(p.name for p in out.iterdir())
-    assert not [n for n in names if n.endswith(".png")]
-    assert {"actors.csv", "metrics.csv", "trajectory.csv"} <= set(names)
-    assert (out / ".outputs").read_text().splitlines() == [n for n in names if n != ".outputs"]
+    assert sorted(p.name for p in out.iterdir()) == [".outputs", "actors.csv", "metrics.csv",
+                                                     "run_info.csv", "trajectory.csv"]
