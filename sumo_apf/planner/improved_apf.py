@@ -140,8 +140,8 @@ class ImprovedApfPlanner:
                              p.vehicle.length_m, p.vehicle.width_m)
         ay_need = self._lateral_need_mps2(obs, gaps, snap, new)
         limits = self._limits
+        urgent = max(p.apf.path_ay_urgent_g * G_MPS2, limits.ay_max_mps2)
         if new.mode == LC and ay_need > limits.ay_max_mps2:  # urgency-scaled lateral bound
-            urgent = max(p.apf.path_ay_urgent_g * G_MPS2, limits.ay_max_mps2)
             limits = dataclasses.replace(limits, ay_max_mps2=min(ay_need, urgent))
         goal_y = road.lane_centre_m(new.lane) if new.mode == LC else math.nan
         speed_dbg: dict[str, float] = {}
@@ -152,7 +152,7 @@ class ImprovedApfPlanner:
             # the ACC follows the kept lane's leader while (44) follows it or no lane change is open
             keeps = new.mode == LK and (new.following or not spacing.feasible)
             follow = Lead(float(gaps[leader]), leader_vx) if leader is not None and keeps else None
-            escape = new.mode == LC and ay_need <= p.apf.path_ay_urgent_g * G_MPS2
+            escape = new.mode == LC and ay_need <= urgent        # steering can still clear it
             touched, in_path = path_leads(obs, path, t, snap.ego, p.vehicle, escape)
             target, speed_dbg = self._speed.update(snap.ego.speed_mps, v_d, follow, touched, in_path)
             cap = math.nan
