@@ -11,6 +11,7 @@ from pathlib import Path
 COLUMNS = (("collision_rate", "collision rate", "{:.2f}"), ("min_ttc_s", "min TTC (s)", "{:.2f}"),
            ("tet_s", "TET (s)", "{:.2f}"), ("max_drac_mps2", "max DRAC (m/s²)", "{:.2f}"),
            ("min_gap_m", "min gap (m)", "{:.2f}"), ("max_abs_ay_mps2", "max abs a_y (m/s²)", "{:.2f}"),
+           ("max_decel_mps2", "max decel (m/s²)", "{:.2f}"), ("min_edge_margin_m", "edge margin (m)", "{:.2f}"),
            ("density_veh_per_km", "density (veh/km/lane)", "{:.1f}"))
 
 

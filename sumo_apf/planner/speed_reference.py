@@ -34,6 +34,8 @@ from sumo_apf.planner.obstacles import ObstacleArrays, bumper_gaps_m, lateral_ov
 from sumo_apf.vehicle.state import EgoState
 
 REFERENCE_BAND_MPS = 2.0  # |v_ref - v| bound (keeps the tracker's error small; not a tunable)
+CRUISE_SNAP_MPS = 0.05    # free road within this of the desired speed: the reference is the desired
+                          # speed (the IDM's free-road term only approaches it asymptotically)
 MIN_ROOM_M = 0.5          # floor of s - s_0 in the comfort brake (numerical guard)
 
 
@@ -126,6 +128,9 @@ class SpeedReference:
         self._a_ref += min(max(a - self._a_ref, -step), step)
         v_ref = min(max(v_ref + self._a_ref * dt, v_mps - REFERENCE_BAND_MPS), v_mps + REFERENCE_BAND_MPS)
         v_ref = min(max(v_ref, 0.0), max(desired_mps, 0.0))
+        free = follow is None and not touched and self._a_ref >= 0.0
+        if free and desired_mps - v_ref <= CRUISE_SNAP_MPS:
+            v_ref = max(desired_mps, 0.0)
         self._v_ref = v_ref
         return v_ref, {"a_ref_mps2": self._a_ref, "emergency": 0.0, "aeb_gap_m": math.nan}
 
