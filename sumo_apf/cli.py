@@ -10,7 +10,7 @@ import math
 import os
 import re
 import sys
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any, NoReturn
 
@@ -89,26 +89,22 @@ def _out_dir(args: argparse.Namespace, names: Sequence[str] = ()) -> Path:
     return out
 
 
-def _positive_seconds(text: str) -> float:
-    """An argparse type: seconds > 0 (finite)."""
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected seconds, got {text!r}") from None
-    if not 0.0 < value < float("inf"):
-        raise argparse.ArgumentTypeError(f"expected seconds > 0, got {text!r}")
-    return value
+def _checked(convert: Callable[[str], Any], ok: Callable[[Any], bool],
+             what: str) -> Callable[[str], Any]:
+    """An argparse type: ``convert(text)`` where ``ok`` holds, else "expected ``what``"."""
+    def parse(text: str) -> Any:
+        try:
+            value = convert(text)
+        except ValueError:
+            value = None
+        if value is None or not ok(value):
+            raise argparse.ArgumentTypeError(f"expected {what}, got {text!r}")
+        return value
+    return parse
 
 
-def _at_least_one(text: str) -> int:
-    """An argparse type: an integer >= 1."""
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected an integer >= 1, got {text!r}") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"expected an integer >= 1, got {text!r}")
-    return value
+_positive_seconds = _checked(float, lambda v: 0.0 < v < math.inf, "seconds > 0")
+_at_least_one = _checked(int, lambda v: v >= 1, "an integer >= 1")
 
 
 def _check_display() -> None:
