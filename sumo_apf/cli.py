@@ -16,6 +16,7 @@ from typing import Any, NoReturn
 
 from sumo_apf.errors import InputError
 from sumo_apf.params import parse_value
+from sumo_apf.threads import use_one_thread
 
 #: exit status when the reader of our output went away (128 + SIGPIPE, as a shell reports it)
 BROKEN_PIPE_EXIT = 141
@@ -158,10 +159,11 @@ def _cmd_gui(args: argparse.Namespace) -> int:
     from sumo_apf.sim.episode import run_episode
     from sumo_apf.sim.gui_view import GuiView
 
-    _check_display()
     scenario = load_scenario(args.file, _overrides(args.set))
     _check_seed(args.seed)
-    view = GuiView(_gui_options(args))
+    options = _gui_options(args)
+    _check_display()  # after the inputs: a bad option is named even without a display
+    view = GuiView(options)
     row = run_episode(scenario, args.seed, gui=True, view=view)
     if row["status"] == "error":
         print(f"sumo-apf: error: gui: {row['error']}", file=sys.stderr)
@@ -333,6 +335,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of ``sumo-apf``."""
+    use_one_thread()  # before anything imports numpy (sumo_apf/threads.py)
     try:
         args = build_parser().parse_args(argv)
         code = args.run(args)
