@@ -104,7 +104,9 @@ class StackDriver:
                         path_x_m=plan.x_m, path_y_m=plan.y_m, focus_id=focus_id,
                         focus_range_m=float(plan.debug.get("focus_r_m", math.nan)),
                         following=bool(focus_id) and plan.mode == LK
-                        and plan.target_speed_mps < snap.desired_speed_mps - _FOLLOWING_MARGIN_MPS,
+                        and (plan.debug.get("following", 0.0) > 0.0  # eq (44)'s latch
+                             or plan.target_speed_mps
+                             < snap.desired_speed_mps - _FOLLOWING_MARGIN_MPS),
                         emergency=accel <= -self.brake_max_mps2)
 
     def move(self, ego: EgoState, decision: Decision) -> EgoState:
