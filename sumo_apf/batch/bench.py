@@ -1,5 +1,5 @@
-"""``sumo-apf bench``: what the co-simulation costs, measured against SUMO itself (CONTRACT.md's
-bench.csv figures), plus a per-component profile of one step.
+"""``sumo-apf bench``: what the co-simulation costs, measured against SUMO itself (the
+bench.csv figures of docs/file-formats.md), plus a per-component profile of one step.
 
 - closed loop vs bare SUMO: the bench scenario (random_overtake) at 1200 veh/h/lane (the contract's
   figures) and at 300, with our stack and with ``planner.kind = "sumo"``, same seed, interleaved
@@ -31,11 +31,11 @@ from pathlib import Path
 
 import numpy as np
 
-from sumo_apf.io import report
 from sumo_apf.control.fuzzy_pid import compare_surrogate
-from sumo_apf.sim.episode import simulate
 from sumo_apf.data import data_file
+from sumo_apf.io import report
 from sumo_apf.io.scenario import PLANNERS, Scenario, load_scenario, with_planner
+from sumo_apf.sim.episode import simulate
 
 BENCH_SCENARIO = data_file("bench_overtake.toml")
 BENCH_COLUMNS = ("figure", "value", "unit", "note")
@@ -91,15 +91,16 @@ def closed_loop_rows(size: BenchSize, seed: int = 0) -> tuple[list[tuple], dict[
         for _ in range(size.repeats):
             for label, scenario in (("ours", ours), ("bare", bare)):
                 prof: dict[str, float] = {}
-                result = simulate(scenario, seed, keep_tables=True, profile_s=prof)
-                n = len(result.trajectory["time_s"])
+                traj = simulate(scenario, seed, keep_tables=True, profile_s=prof).trajectory
+                assert traj is not None  # keep_tables
+                n = len(traj["time_s"])
                 step_ms[label].append(1e3 * sum(prof.values()) / n)
                 if label == "ours":
                     steps += n
                     for k, v in prof.items():
                         profile_s[k] = profile_s.get(k, 0.0) + v
-                    solve_ms.append(np.asarray(result.trajectory["mpc_solve_ms"], dtype=float))
-                    solved.append(np.array([s == "solved" for s in result.trajectory["mpc_status"]]))
+                    solve_ms.append(np.asarray(traj["mpc_solve_ms"], dtype=float))
+                    solved.append(np.array([s == "solved" for s in traj["mpc_status"]]))
         ours_ms, bare_ms = statistics.median(step_ms["ours"]), statistics.median(step_ms["bare"])
         note = (f"{size.repeats} interleaved episodes each, {size.duration_s:g} s, seed {seed}, "
                 f"{flow} veh/h/lane")
@@ -264,7 +265,8 @@ def sweep_rows(size: BenchSize) -> list[tuple]:
             walls[workers].append(time.perf_counter() - t0)
     one, two = statistics.median(walls[1]), statistics.median(walls[2])
     return [("sweep_speedup_2_workers", one / two, "ratio",
-             f"{2 * size.sweep_seeds} episodes of {size.sweep_duration_s:g} s; 1 worker {one:.1f} s, 2 workers {two:.1f} s")]
+             f"{2 * size.sweep_seeds} episodes of {size.sweep_duration_s:g} s; "
+             f"1 worker {one:.1f} s, 2 workers {two:.1f} s")]
 
 
 def _rss_mb() -> float:

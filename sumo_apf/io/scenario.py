@@ -1,11 +1,11 @@
-"""Scenario files (TOML, see CONTRACT.md) -> a validated, frozen Scenario.
+"""Scenario files (TOML, see docs/file-formats.md) -> a validated, frozen Scenario.
 
 Every key is checked: an unknown key, a wrong type or an impossible value raises InputError with
 one line naming the file and the key. Overrides use the same dotted keys as sweep axes and
 ``--set``: scenario keys (``ego.speed_kmh``, ``traffic.flow_vph_per_lane``, ``planner.kind``,
 ``duration_s``, ``actors.OB.speed_kmh``) and parameter keys (``apf.k_rp``: see params.py).
 
-Beyond CONTRACT.md: an actor's ``offset_m`` / ``speed_kmh`` may be a range ``[lo, hi]``, drawn
+Beyond the minimal format: an actor's ``offset_m`` / ``speed_kmh`` may be a range ``[lo, hi]``, drawn
 uniformly from the episode's seed (the randomized experiments), and ``vtype`` picks the SUMO
 vehicle type ("car" or "truck").
 """
@@ -14,9 +14,10 @@ from __future__ import annotations
 import copy
 import math
 import re
+from collections.abc import Mapping
 from dataclasses import dataclass, replace
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any
 
 import numpy as np
 
@@ -24,8 +25,7 @@ from sumo_apf.errors import InputError
 from sumo_apf.io.toml_compat import tomllib
 from sumo_apf.params import ParamError, Params, build_params, is_param_key, known_keys
 from sumo_apf.sim.network import ACTOR_VTYPES, load_network, vtype_defaults
-from sumo_apf.sim.scripted_actors import (LANE_CHANGE, MANEUVER_KINDS, SPEED, Maneuver,
-                                          speed_pieces, speed_at)
+from sumo_apf.sim.scripted_actors import LANE_CHANGE, MANEUVER_KINDS, SPEED, Maneuver, speed_at, speed_pieces
 
 PLANNERS = ("improved_apf", "classic_apf", "sumo", "careful_driver")
 MAX_SEED: int = 2**31 - 1  # SUMO's --seed is a C int
@@ -180,7 +180,8 @@ def is_valid_key(key: str) -> bool:
         if len(parts) == 4 and parts[1] == "maneuvers":  # actors.CI.maneuvers.0.at_s
             return parts[2].isdigit() and parts[3] in _MANEUVER
         return len(parts) == 2 and parts[1] in _ACTOR and parts[1] != "maneuvers"
-    schema = {"ego": _EGO, "traffic": _TRAFFIC, "planner": _PLANNER}.get(head)
+    tables: dict[str, Mapping[str, Any]] = {"ego": _EGO, "traffic": _TRAFFIC, "planner": _PLANNER}
+    schema = tables.get(head)
     return schema is not None and rest in schema
 
 
