@@ -1,6 +1,6 @@
 """Run independent tasks in parallel processes: a local process pool or a Dask cluster.
 
-Parallelism is processes, never threads: libsumo holds one simulation per process (DESIGN.md).
+Parallelism is processes, never threads: libsumo holds one simulation per process (docs/design.md).
 Both executors take a picklable module-level function and a list of picklable items and yield
 ``(index, outcome)`` pairs in completion order, where ``outcome`` is the function's return value or
 the exception that stopped it (a dead worker included), so one bad task never stops the others.
@@ -37,11 +37,11 @@ from dataclasses import dataclass
 from typing import Any, Protocol
 
 from sumo_apf.errors import InputError
+from sumo_apf.threads import ONE_THREAD_ENV
 
 EXECUTOR_KINDS: tuple[str, ...] = ("local", "dask")
-#: One BLAS/OpenMP thread per worker process (what Dask's nanny sets for its workers too): the
-#: episode's small matrices gain nothing from threads, and N workers x N threads oversubscribe.
-_WORKER_ENV = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
+#: One BLAS/OpenMP thread per worker process (sumo_apf/threads.py)
+_WORKER_ENV = ONE_THREAD_ENV
 #: The default per-episode wall-clock budget (s) and its documented bound
 DEFAULT_TIMEOUT_S = 1800.0
 MAX_TIMEOUT_S = 86400.0
@@ -175,6 +175,7 @@ class LocalExecutor:
         limit_s = kill_after_s(self.timeout_s) if self.timeout_s is not None else None
 
         def submit(i: int) -> None:
+            assert self._pool is not None  # rebuilt after a kill, never cleared while running
             in_flight[self._pool.submit(_report_start, fn, i, items[i])] = i
 
         while pending or suspects or in_flight:
@@ -193,7 +194,7 @@ class LocalExecutor:
                     wait_s = min(wait_s, _POLL_S)
                 wait_s = max(wait_s, 0.0)
             done, _ = wait(in_flight, timeout=wait_s, return_when=FIRST_COMPLETED)
-            if not done:
+            if not done and limit_s is not None:
                 now = time.monotonic()
                 late = [f for f, i in in_flight.items()
                         if i in started and now - started[i] >= limit_s]

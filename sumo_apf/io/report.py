@@ -1,4 +1,4 @@
-"""CSV tables of CONTRACT.md: fixed column order, exact floats, crash-safe writes.
+"""CSV tables (docs/file-formats.md): fixed column order, exact floats, crash-safe writes.
 
 - :func:`write_csv` writes a whole table atomically: a temporary file in the target's directory,
   fsync, ``os.replace`` (atomic on POSIX and Windows), fsync of the directory; a reader or a crash
@@ -26,23 +26,24 @@ import math
 import os
 import shutil
 import tempfile
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from numbers import Integral, Real
 from pathlib import Path
-from typing import Any, BinaryIO, Callable, Iterable, Mapping, Sequence
+from typing import Any, BinaryIO, cast
 
 import numpy as np
 
 from sumo_apf.errors import InputError
 
-#: trajectory.csv: CONTRACT's columns, in order
-TRAJECTORY_CONTRACT_COLUMNS: tuple[str, ...] = (
+#: trajectory.csv: the required columns, in order
+TRAJECTORY_REQUIRED_COLUMNS: tuple[str, ...] = (
     "time_s", "x_m", "y_m", "yaw_deg", "speed_mps", "vx_mps", "vy_mps", "yaw_rate_dps", "steer_deg",
     "ax_mps2", "ay_mps2", "sideslip_deg", "jerk_mps3", "lane_index", "ref_x_m", "ref_y_m",
     "target_speed_mps", "mode")
 #: trajectory.csv: then our extras (solver status and time, the planner's lateral resultant force,
 #: the per-step gaps; the manoeuvre, the vehicle the planner follows or yields to, and the planned
 #: path: its points' X and Y, space-separated, to the millimetre)
-TRAJECTORY_COLUMNS: tuple[str, ...] = TRAJECTORY_CONTRACT_COLUMNS + (
+TRAJECTORY_COLUMNS: tuple[str, ...] = TRAJECTORY_REQUIRED_COLUMNS + (
     "mpc_status", "mpc_solve_ms", "force_y_n", "min_gap_m", "leader_gap_m",
     "manoeuvre", "focus_id", "plan_x_m", "plan_y_m")
 #: trajectory.csv's columns of text (the others are numbers)
@@ -67,39 +68,40 @@ def format_cell(value: Any) -> str:
     return str(value)
 
 
-def _format_column(values: Any) -> list[str]:
-    """A whole column's cells; numeric numpy columns are formatted without per-cell dispatch."""
+def _column(values: Any) -> Any:
+    """A column as pandas writes it like :func:`format_cell`: floats as float64 (written as their
+    ``repr``), booleans as 1/0, integers as such, anything else as its cell text."""
     a = np.asarray(values)
     if a.dtype.kind == "f":
-        return ["" if v != v else repr(v) for v in a.tolist()]
+        return a.astype(np.float64)
     if a.dtype.kind in "iu":
-        return [str(v) for v in a.tolist()]
+        return a
     if a.dtype.kind == "b":
-        return ["1" if v else "0" for v in a.tolist()]
+        return a.astype(np.int8)
     return [format_cell(v) for v in (values.tolist() if hasattr(values, "tolist") else values)]
 
 
 def _table_text(columns: Sequence[str],
                 data: Mapping[str, Any] | Iterable[Mapping[str, Any]]) -> str:
     """The CSV text (header and rows) of rows (mappings) or of columns (a mapping of arrays, or
-    a pandas DataFrame). Every column must be present; other keys are ignored."""
+    a pandas DataFrame), through ``DataFrame.to_csv``. Every column must be present; other keys
+    are ignored."""
+    import pandas as pd  # here, not at import time: the post-processing imports stay light
     if hasattr(data, "keys"):
         missing = [c for c in columns if c not in data.keys()]
         if missing:
             raise KeyError(f"table lacks the columns {missing}")
-        cells = [_format_column(data[c]) for c in columns]
-        lengths = {len(c) for c in cells}
+        table = cast(Mapping[str, Any], data)
+        cells = {c: _column(table[c]) for c in columns}
+        lengths = {len(v) for v in cells.values()}
         if len(lengths) > 1:
             raise ValueError(f"columns of different lengths: "
-                             f"{dict(zip(columns, map(len, cells)))}")
-        rows: Iterable[Sequence[str]] = zip(*cells)
+                             f"{ {c: len(v) for c, v in cells.items()} }")
     else:
-        rows = (_row_cells(columns, row) for row in data)
-    buf = io.StringIO()
-    writer = csv.writer(buf, lineterminator="\n")
-    writer.writerow(columns)
-    writer.writerows(rows)
-    return buf.getvalue()
+        rows = [_row_cells(columns, row) for row in data]
+        cells = {c: [r[i] for r in rows] for i, c in enumerate(columns)}
+    frame = pd.DataFrame(cells, columns=list(columns))
+    return str(frame.to_csv(index=False, na_rep="", lineterminator="\n"))
 
 
 def _row_cells(columns: Sequence[str], row: Mapping[str, Any]) -> list[str]:
