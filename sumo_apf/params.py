@@ -174,6 +174,15 @@ class MetricsParams:
                                 doc="TET/TIT threshold (Minderhoud & Bovy 2001)")
     actors_radius_m: float = _p(200.0, "-", "m", "-", 0.0, 3000.0, True,
                                 doc="actors.csv keeps vehicles within this distance of the ego")
+    lat_gap_threshold_m: float = _p(0.6, "-", "m", "events", 0.0, 10.0,
+                                    doc="events.csv: a lateral gap below this is a near miss "
+                                        "(SUMO's default minGapLat)")
+    pet_threshold_s: float = _p(2.0, "PET*", "s", "events", 0.0, 60.0,
+                                doc="events.csv: a PET at or below this is a near miss (SUMO SSM "
+                                    "device's default)")
+    tet_all_conflicts: int = _p(0, "-", "-", "TET/TIT", 0, 1,
+                                doc="1: tet_s/tit_s2 over the ego's TTC to any vehicle (front, "
+                                    "rear, 2-D); 0: the leader's only (the contract)")
 
 
 @dataclass(frozen=True)

@@ -24,7 +24,8 @@ def test_contract_columns():
         "tit_s2", "max_drac_mps2", "min_gap_m", "max_abs_ay_mps2", "max_abs_steer_deg",
         "max_abs_yaw_deg", "max_abs_sideslip_deg", "max_abs_jerk_mps3", "lane_changes",
         "mean_speed_mps", "density_veh_per_km", "ssm_min_ttc_s", "ego_length_m", "ego_width_m",
-        "sim_time_s", "wall_time_s")
+        "sim_time_s", "wall_time_s",
+        "min_ttc_rear_s", "min_ttc_2d_s", "min_lat_gap_m", "min_pet_s", "n_events")
     assert METRIC_NAMES == METRICS_COLUMNS[5:]
 
 

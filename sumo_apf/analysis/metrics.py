@@ -21,6 +21,7 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
+from sumo_apf.analysis.conflicts import CONFLICT_METRICS
 from sumo_apf.analysis.footprint import half_extents
 
 #: metrics.csv / episodes.csv: the episode measures, in CONTRACT order (keys of episode_metrics)
@@ -29,11 +30,13 @@ EPISODE_METRICS: tuple[str, ...] = (
     "max_abs_steer_deg", "max_abs_yaw_deg", "max_abs_sideslip_deg", "max_abs_jerk_mps3",
     "lane_changes", "mean_speed_mps", "density_veh_per_km", "ssm_min_ttc_s")
 _RUN_COLUMNS: tuple[str, ...] = ("ego_length_m", "ego_width_m", "sim_time_s", "wall_time_s")
-#: the exact ordered columns of CONTRACT's metrics.csv (episodes.csv puts axis columns first)
+#: the exact ordered columns of CONTRACT's metrics.csv (episodes.csv puts axis columns first),
+#: then the conflicts from every side (analysis/conflicts.py)
 METRICS_COLUMNS: tuple[str, ...] = (
-    ("scenario", "planner", "seed", "status", "error") + EPISODE_METRICS + _RUN_COLUMNS)
+    ("scenario", "planner", "seed", "status", "error") + EPISODE_METRICS + _RUN_COLUMNS
+    + CONFLICT_METRICS)
 #: the numeric columns a sweep summary aggregates
-METRIC_NAMES: tuple[str, ...] = EPISODE_METRICS + _RUN_COLUMNS
+METRIC_NAMES: tuple[str, ...] = EPISODE_METRICS + _RUN_COLUMNS + CONFLICT_METRICS
 
 _ERROR_MAX_CHARS = 300
 
@@ -206,7 +209,8 @@ def episode_row(scenario: str, planner: str, seed: int, metrics: dict, ego_lengt
             "status": "collision" if metrics["collision"] else "ok", "error": None,
             **{k: metrics[k] for k in EPISODE_METRICS},
             "ego_length_m": ego_length_m, "ego_width_m": ego_width_m,
-            "sim_time_s": sim_time_s, "wall_time_s": wall_time_s}
+            "sim_time_s": sim_time_s, "wall_time_s": wall_time_s,
+            **{k: metrics.get(k) for k in CONFLICT_METRICS}}
 
 
 def error_row(scenario: str, planner: str, seed: int, reason: str | BaseException) -> dict:

@@ -16,7 +16,7 @@ from typing import Any
 
 import numpy as np
 
-from sumo_apf.analysis import footprint, metrics
+from sumo_apf.analysis import conflicts, footprint, metrics
 from sumo_apf.io import report
 from sumo_apf.planner.obstacles import ObstacleArrays
 from sumo_apf.sim.bridge import BridgeConfig, SumoBridge, SumoError
@@ -41,12 +41,13 @@ class EpisodeResult:
     row: dict[str, Any]
     trajectory: dict[str, Any] | None = None
     actors: dict[str, Any] | None = None
+    events: list[dict[str, Any]] | None = None
 
 
 class _Recorder:
     """Preallocated per-step arrays of the trajectory and the safety inputs of the metrics."""
 
-    def __init__(self, n_steps: int, keep_actors: bool, actors_radius_m: float) -> None:
+    def __init__(self, n_steps: int, actors_radius_m: float) -> None:
         self.n = 0
         self.cols = {c: np.full(n_steps, np.nan) for c in report.TRAJECTORY_COLUMNS
                      if c not in ("mode", "mpc_status")}
@@ -55,9 +56,8 @@ class _Recorder:
         self.safety = {"leader_speed_mps": np.full(n_steps, np.nan),
                        "n_vehicles": np.full(n_steps, np.nan)}
         self.collided = np.zeros(n_steps, dtype=bool)
-        self.keep_actors = keep_actors
         self.actors_radius_m = actors_radius_m
-        self.actor_rows: list[tuple] = []
+        self.vehicle_rows: list[tuple] = []  # (step, VehicleRow) of every vehicle sensed
 
     def add(self, t: float, ego: EgoState, d: Decision, lane: int) -> None:
         """One trajectory row (the state at t and what the driver did)."""
@@ -81,13 +81,10 @@ class _Recorder:
         self.mpc_status.append(d.mpc_status)
         self.n += 1
 
-    def add_actors(self, t: float, ego: EgoState, vehicles: list[tuple]) -> None:
-        """actors.csv rows of the vehicles within the radius of the ego."""
-        if not self.keep_actors:
-            return
-        for vid, x, y, yaw, speed, lane, length, width in vehicles:
-            if math.hypot(x - ego.x_m, y - ego.y_m) <= self.actors_radius_m:
-                self.actor_rows.append((t, vid, x, y, math.degrees(yaw), speed, lane, length, width))
+    def add_vehicles(self, vehicles: list[tuple]) -> None:
+        """The vehicles sensed at this step (before :meth:`add`), for the conflicts and actors.csv."""
+        k = self.n
+        self.vehicle_rows.extend((k, *v) for v in vehicles)
 
     def trajectory(self) -> dict[str, Any]:
         """The trajectory table (column -> values), jerk from the recorded ax."""
@@ -103,10 +100,24 @@ class _Recorder:
         table["mpc_status"] = self.mpc_status[:n]
         return table
 
-    def actors(self) -> dict[str, Any]:
-        """The actors table (column -> values)."""
-        cols = list(zip(*self.actor_rows)) if self.actor_rows else [[] for _ in report.ACTORS_COLUMNS]
-        return dict(zip(report.ACTORS_COLUMNS, cols))
+    def others(self) -> conflicts.OthersTrack:
+        """Every vehicle sensed, one row per vehicle and recorded step."""
+        rows = [r for r in self.vehicle_rows if r[0] < self.n]
+        cols = list(zip(*rows)) if rows else [[] for _ in range(9)]
+        step, vid, x, y, yaw, speed, lane, length, width = cols
+        return conflicts.OthersTrack(step=step, id=np.array(vid, dtype=object), x_m=x, y_m=y,
+                                     yaw_rad=yaw, speed_mps=speed, lane_index=lane,
+                                     length_m=length, width_m=width)
+
+    def actors(self, others: conflicts.OthersTrack) -> dict[str, Any]:
+        """The actors table (column -> values): the vehicles within the radius of the ego's CG."""
+        ex, ey = self.cols["x_m"][others.step], self.cols["y_m"][others.step]
+        near = np.hypot(others.x_m - ex, others.y_m - ey) <= self.actors_radius_m
+        table = {"time_s": self.cols["time_s"][others.step], "x_m": others.x_m,
+                 "y_m": others.y_m, "yaw_deg": np.degrees(others.yaw_rad),
+                 "speed_mps": others.speed_mps, "lane_index": others.lane_index,
+                 "length_m": others.length_m, "width_m": others.width_m, "id": others.id}
+        return {c: table[c][near] for c in report.ACTORS_COLUMNS}
 
 
 def run_episode(scenario: Scenario, seed: int, out_dir: Path | None = None, plots: bool = False,
@@ -131,7 +142,7 @@ def simulate(scenario: Scenario, seed: int, keep_tables: bool = True,
     vp = params.vehicle
     centre_ahead_m = vp.centre_ahead_of_cg_m
     watch = Stopwatch(profile_s)
-    rec = _Recorder(scenario.n_steps, keep_tables, params.metrics.actors_radius_m)
+    rec = _Recorder(scenario.n_steps, params.metrics.actors_radius_m)
     error, ssm_ttc = None, None
     config = BridgeConfig.from_params(params, dt, seed, gui=gui)
     try:
@@ -165,8 +176,8 @@ def simulate(scenario: Scenario, seed: int, keep_tables: bool = True,
                 snap = Snapshot(time_s=t, ego=ego, obstacles=perception.perceive(truth), road=road,
                                 desired_speed_mps=desired, home_lane=scenario.ego.lane)
                 decision = driver.decide(snap)
+                rec.add_vehicles(bridge.vehicles())
                 rec.add(t, ego, decision, road.lane_of(ego.y_m))
-                rec.add_actors(t, ego, bridge.vehicles() if keep_tables else [])
                 watch.lap("record")
                 if hit:  # the episode ends; episode_row reports status "collision"
                     break
@@ -217,7 +228,10 @@ def _result(scenario: Scenario, seed: int, rec: _Recorder, error: str | None,
             keep_tables: bool) -> EpisodeResult:
     """The metrics row (and tables) of a finished loop; ``error`` set: the loop failed."""
     vp = scenario.params.vehicle
+    mp = scenario.params.metrics
     traj = rec.trajectory()
+    others = rec.others()
+    events: list[dict[str, Any]] = []
     if error is not None:
         row = metrics.error_row(scenario.name, scenario.planner_kind, seed, error)
         row.update(ego_length_m=vp.length_m, ego_width_m=vp.width_m, sim_time_s=rec.n * dt,
@@ -233,23 +247,35 @@ def _result(scenario: Scenario, seed: int, rec: _Recorder, error: str | None,
             collided=rec.collided[:n], leader_gap_m=traj["leader_gap_m"],
             leader_speed_mps=rec.safety["leader_speed_mps"][:n],
             n_vehicles=rec.safety["n_vehicles"][:n], ssm_min_ttc_s=ssm_ttc)
-        found = metrics.episode_metrics(track, dt, scenario.params.metrics.ttc_threshold_s,
-                                        road_length_m, n_lanes)
+        found = metrics.episode_metrics(track, dt, mp.ttc_threshold_s, road_length_m, n_lanes)
+        ego = conflicts.EgoMotion.from_trajectory(traj, vp.length_m, vp.width_m,
+                                                  vp.centre_ahead_of_cg_m)
+        series = conflicts.conflict_series(ego, others)
+        events = conflicts.near_miss_events(ego, others, series, conflicts.Thresholds(
+            mp.ttc_threshold_s, mp.lat_gap_threshold_m, mp.pet_threshold_s))
+        found.update(conflicts.conflict_metrics(series, len(events)))
+        if mp.tet_all_conflicts:  # TET/TIT over the ego's TTC to any vehicle
+            ttc_any = conflicts.all_conflicts_ttc(series)
+            found["tet_s"] = metrics.tet(ttc_any, dt, mp.ttc_threshold_s)
+            found["tit_s2"] = metrics.tit(ttc_any, dt, mp.ttc_threshold_s)
         row = metrics.episode_row(scenario.name, scenario.planner_kind, seed, found, vp.length_m,
                                   vp.width_m, rec.n * dt, wall_s)
     if not keep_tables:
         return EpisodeResult(row=row)
-    return EpisodeResult(row=row, trajectory=traj, actors=rec.actors())
+    return EpisodeResult(row=row, trajectory=traj, actors=rec.actors(others), events=events)
 
 
 def write_outputs(out_dir: Path, result: EpisodeResult, plots: bool,
                   scenario: Scenario) -> list[Path]:
-    """trajectory.csv, actors.csv, metrics.csv (each written atomically) and the figures."""
+    """trajectory.csv, actors.csv, events.csv, metrics.csv (each written atomically) and the
+    figures."""
     out_dir.mkdir(parents=True, exist_ok=True)
-    written = [out_dir / "trajectory.csv", out_dir / "actors.csv", out_dir / "metrics.csv"]
+    written = [out_dir / "trajectory.csv", out_dir / "actors.csv", out_dir / "events.csv",
+               out_dir / "metrics.csv"]
     report.write_csv(written[0], report.TRAJECTORY_COLUMNS, result.trajectory)
     report.write_csv(written[1], report.ACTORS_COLUMNS, result.actors)
-    report.write_csv(written[2], metrics.METRICS_COLUMNS, [result.row])
+    report.write_csv(written[2], conflicts.EVENT_COLUMNS, result.events or [])
+    report.write_csv(written[3], metrics.METRICS_COLUMNS, [result.row])
     if plots and result.trajectory and len(result.trajectory["time_s"]):
         from sumo_apf.analysis import plots as figures
         written += figures.plot_episode(out_dir, result.trajectory, result.actors,
