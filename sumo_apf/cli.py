@@ -1,4 +1,4 @@
-"""The ``sumo-apf`` command line (CONTRACT.md): scenario, sweep, bench, gui (and params).
+"""The ``sumo-apf`` command line (CONTRACT.md): scenario, sweep, bench, gui (and params, export).
 
 Exit codes: 0 success (a collision is a result), 2 bad input (one line on stderr naming the file,
 the key and what is wrong; nothing written), 1 an internal error.
@@ -83,6 +83,27 @@ def _cmd_bench(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_export(args: argparse.Namespace) -> int:
+    from sumo_apf.params import Params
+    from sumo_apf.sim.network import load_network
+
+    try:
+        from sumo_apf.io.commonroad_export import export_commonroad
+        import commonroad  # noqa: F401 - the optional extra
+    except ImportError:
+        print("sumo-apf: error: export commonroad needs commonroad-io: "
+              "pip install 'sumo-apf[commonroad]'", file=sys.stderr)
+        return 1
+    if not args.run_dir.is_dir():
+        raise InputError(f"{args.run_dir}: not a directory (expected the output folder of "
+                         f"'sumo-apf scenario')")
+    net = load_network()
+    out = export_commonroad(args.run_dir, net.road, net.length_m, Params().vehicle,
+                            name=args.run_dir.resolve().name)
+    print(f"-> {out}")
+    return 0
+
+
 def _cmd_params(args: argparse.Namespace) -> int:
     from sumo_apf.params import describe
 
@@ -127,6 +148,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--quick", action="store_true", help="a shorter run (about a minute)")
     p.add_argument("--out", type=Path, help="output directory (default results/bench/)")
     p.set_defaults(run=_cmd_bench)
+
+    p = sub.add_parser("export", help="write an episode's output folder in another format")
+    p.add_argument("format", choices=("commonroad",), help="commonroad: CommonRoad scenario XML")
+    p.add_argument("run_dir", type=Path, help="the output folder of 'sumo-apf scenario'")
+    p.set_defaults(run=_cmd_export)
 
     p = sub.add_parser("params", help="list every parameter: dotted key, default, unit, equation")
     p.set_defaults(run=_cmd_params)

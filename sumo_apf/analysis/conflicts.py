@@ -407,7 +407,7 @@ def near_miss_events(ego: EgoMotion, others: OthersTrack, series: ConflictSeries
             for a, b in _runs(np.isin(np.arange(len(ego)), steps)):
                 run = mine[(steps >= a) & (steps <= b)]
                 worst = run[np.argmin(value[run])]
-                events.append(_event(t[others.step[worst]], vid, SIDES[rel.side[worst]], kind,
+                events.append(_event(t[others.step[worst]], str(vid), SIDES[rel.side[worst]], kind,
                                      column, float(value[worst]), t[a], t[b]))
     for p in series.pets:
         if p.pet_s <= limits.pet_s:
