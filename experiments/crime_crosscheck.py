@@ -6,7 +6,7 @@ use, so it lives in its own environment, which needs only numpy besides CriMe:
     python3 -m venv /tmp/crime && /tmp/crime/bin/pip install commonroad-crime
     sumo-apf scenario experiments/scenarios/scenario1.toml --out results/scenario1 --no-plots
     sumo-apf export commonroad results/scenario1
-    PYTHONPATH=. /tmp/crime/bin/python experiments/crime_crosscheck.py results/scenario1 [...]
+    PYTHONPATH=. /tmp/crime/bin/python experiments/crime_crosscheck.py [-v] results/scenario1 [...]
 
 Per step with a leader (our definition): CriMe's headway (HW) against our gap; CriMe's TTC of
 that vehicle (CriMe: headway along the lane's curvilinear frame over the closing speed while
@@ -27,7 +27,8 @@ from pathlib import Path
 import numpy as np
 
 TTC_TOL_S = 0.01   # CriMe rounds TTC to 0.01 s ...
-TTC_REL = 0.005    # ... and the XML's 4 decimals of the speeds: 1e-4 m/s on closing speeds >= 0.05
+TTC_REL = 0.02     # ... and 2 %: CriMe projects |v| by the heading, we take the X component of
+#                    the velocity (course = heading + sideslip), and the XML keeps 1e-4 m/s
 GAP_TOL_M = 0.01   # headway, beyond the ego's bounding-box excess (see below)
 DRAC_REL = 0.02    # relative: the headways differ by the bounding-box excess during a lane change
 
@@ -39,7 +40,9 @@ def _crime_accel(state) -> float:
     return math.copysign(math.hypot(a, a_y), a)
 
 
-def main(run_dirs: list[str]) -> int:
+def main(args: list[str]) -> int:
+    flags = {a for a in args if a.startswith("-")}
+    run_dirs = [a for a in args if not a.startswith("-")]
     warnings.filterwarnings("ignore")
     from commonroad.common.file_reader import CommonRoadFileReader
     from commonroad_crime.data_structure.configuration import CriMeConfiguration
@@ -82,6 +85,9 @@ def main(run_dirs: list[str]) -> int:
                                      - _crime_accel(ego_cr.state_at_time(k))) <= 0.1:
                 theirs = ttc_m.compute(oid, k, verbose=False)
                 if math.isfinite(ours_ttc) or math.isfinite(theirs):
+                    if "-v" in flags and abs(theirs - ours_ttc) > TTC_TOL_S + TTC_REL * ours_ttc:
+                        print(f"  step {k} {vid}: TTC ours {ours_ttc:.4f} CriMe {theirs}",
+                              file=sys.stderr)
                     d_ttc = max(d_ttc, abs(theirs - ours_ttc) / (TTC_TOL_S + TTC_REL * ours_ttc)
                                 if math.isfinite(ours_ttc) and math.isfinite(theirs) else math.inf)
                     n_ttc += 1

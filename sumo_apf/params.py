@@ -191,6 +191,11 @@ class SimParams:
     lateral_resolution_m: float = _p(0.375, "-", "m", "-", 0.01, 3.75, True,
                                      doc="sublane width (divides the 3.75 m lane)")
     context_range_m: float = _p(200.0, "-", "m", "-", 1.0, 3000.0, doc="subscription radius")
+    ego_lateral_margin_m: float = _p(
+        0.6, "-", "m", "-", 0.0, 2.0,
+        doc="our ego is this much wider on each side in SUMO, so SL2015's drivers, which keep "
+            "clear only of the sublanes a vehicle occupies, pass it no closer (SL2015's default "
+            "minGapLat); 0: its true width")
 
 
 @dataclass(frozen=True)

@@ -60,6 +60,7 @@ class BridgeConfig:
     ego_length_m: float
     ego_width_m: float
     ego_cg_to_front_m: float
+    ego_lateral_margin_m: float = 0.0
     gui: bool = False
     net_file: Path = NET_FILE
     route_files: tuple[Path, ...] = ()  # extra route files, loaded after routes/vtypes.rou.xml
@@ -75,7 +76,8 @@ class BridgeConfig:
                    lateral_resolution_m=params.sim.lateral_resolution_m,
                    context_range_m=params.sim.context_range_m,
                    ego_length_m=v.length_m, ego_width_m=v.width_m,
-                   ego_cg_to_front_m=v.cg_to_front_m, **kwargs)
+                   ego_cg_to_front_m=v.cg_to_front_m,
+                   ego_lateral_margin_m=params.sim.ego_lateral_margin_m, **kwargs)
 
 
 class _TypeInfo(NamedTuple):
@@ -250,12 +252,17 @@ class SumoBridge:
                 driven_by_sumo: bool) -> None:
         """The ego, its centre of gravity (``EgoState.x_m``) at ``x_centre_m`` on ``lane``, with
         the SSM device. ``driven_by_sumo=False``: SUMO does not drive it (speedMode 0,
-        laneChangeMode 0; call :meth:`push_ego` every step). True (the ``sumo`` baseline):
-        Krauss/SL2015 drive it with ``speed_mps`` as its maximum (desired) speed."""
+        laneChangeMode 0; call :meth:`push_ego` every step) and sees it ``ego_lateral_margin_m``
+        wider on each side: SL2015's drivers keep no lateral gap from a vehicle with which they
+        share no sublane, and SUMO places our ego anywhere across its lane (their own cars
+        keep to their lane's centre), so without the margin they pass it within centimetres.
+        True (the ``sumo`` baseline): Krauss/SL2015 drive it, at its true width, with
+        ``speed_mps`` as its maximum (desired) speed."""
         api = self._require()
         cfg = self.config
+        width = cfg.ego_width_m + (0.0 if driven_by_sumo else 2.0 * cfg.ego_lateral_margin_m)
         self._insert(veh_id, "ego", lane, x_centre_m + cfg.ego_cg_to_front_m, speed_mps,
-                     cfg.ego_length_m, cfg.ego_width_m)
+                     cfg.ego_length_m, width)
         try:
             if driven_by_sumo:
                 api.vehicle.setMaxSpeed(veh_id, speed_mps)

@@ -121,3 +121,19 @@ def test_scenario_command_writes_the_contract_files(tmp_path):
     with open(out / "metrics.csv") as f:
         assert next(csv.reader(f)) == list(METRICS_COLUMNS)
     assert sorted(p.name for p in out.glob("*.png"))
+
+
+def test_rear_ttc_and_event_of_a_follower_closing_in(tmp_path):
+    f = tmp_path / "rear.toml"
+    f.write_text('name = "rear"\nduration_s = 1.0\nstep_s = 0.05\n'
+                 '[ego]\nlane = 0\nspeed_kmh = 72.0\nstart_m = 100.0\n'
+                 '[[actors]]\nid = "R"\nlane = 0\noffset_m = -30.0\nspeed_kmh = 108.0\n'
+                 'behavior = "constant"\n[planner]\nkind = "improved_apf"\n')
+    r = simulate(load_scenario(f), 0)
+    # R holds 30 m/s, the ego cruises at 20 m/s: gap 30 - 4.5 - 10 t, closing at 10 m/s
+    assert r.row["min_ttc_s"] == math.inf
+    assert r.row["min_ttc_rear_s"] == pytest.approx((25.5 - 10.0 * 0.95) / 10.0, abs=0.02)
+    rear = [e for e in r.events if e["kind"] == "ttc"]
+    assert [(e["id"], e["side"]) for e in rear] == [("R", "rear")]
+    assert rear[0]["ttc_s"] == pytest.approx(r.row["min_ttc_rear_s"])
+    assert rear[0]["start_s"] == pytest.approx(0.0) and rear[0]["end_s"] == pytest.approx(0.95)

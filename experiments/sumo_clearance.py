@@ -1,0 +1,121 @@
+"""How close SUMO's drivers pass the ego, against how close they pass each other.
+
+For each episode of the density sweep's scenario (improved APF) at the given flows and seeds:
+every pass (a pair of vehicles whose footprints' X extents overlap, beside each other) gives its
+smallest footprint distance; ego passes also say who closed the lateral gap at that moment (the
+ego's lateral speed towards the other against the other's towards the ego). Prints one line per
+group and writes results/sumo_clearance/passes.csv.
+
+    python experiments/sumo_clearance.py [--flows 900,1200] [--seeds 10] [--workers 2]
+        [--set KEY=VALUE ...]
+"""
+from __future__ import annotations
+
+import argparse
+import csv
+import math
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+SCENARIO = ROOT / "experiments" / "scenarios" / "random_overtake.toml"
+COLUMNS = ("flow_vph_per_lane", "seed", "pair", "a", "b", "time_s", "gap_m", "ego_closing_mps",
+           "other_closing_mps")
+
+
+def _passes(flow: float, seed: int, overrides: dict) -> list[dict]:
+    from sumo_apf.analysis import conflicts, footprint
+    from sumo_apf.io.scenario import load_scenario
+    from sumo_apf.sim.episode import simulate
+
+    sc = load_scenario(SCENARIO, {"traffic.flow_vph_per_lane": flow, **overrides})
+    r = simulate(sc, seed)
+    vp = sc.params.vehicle
+    ego = conflicts.EgoMotion.from_trajectory(r.trajectory, vp.length_m, vp.width_m,
+                                              vp.centre_ahead_of_cg_m)
+    others = conflicts.OthersTrack.from_actors(r.actors, ego.time_s)
+    rel = conflicts.relations(ego, others)
+    out: list[dict] = []
+    ids = others.id.astype(str)
+    dt = sc.step_s
+    # the others' lateral speeds from their recorded y (central differences per vehicle)
+    vy = np.zeros(len(others))
+    for vid in np.unique(ids):
+        rows = np.flatnonzero(ids == vid)
+        rows = rows[np.argsort(others.step[rows])]
+        if rows.size > 1:
+            vy[rows] = np.gradient(others.y_m[rows], others.step[rows] * dt)
+    beside = rel.lon_overlap & (rel.side >= 2)
+    for vid in np.unique(ids[beside]):
+        rows = np.flatnonzero(beside & (ids == vid))
+        w = rows[np.argmin(rel.distance_m[rows])]
+        k = others.step[w]
+        toward = 1.0 if others.y_m[w] > ego.y_m[k] else -1.0   # from the ego to the other
+        out.append({"flow_vph_per_lane": flow, "seed": seed, "pair": "ego-sumo", "a": "ego",
+                    "b": vid, "time_s": float(ego.time_s[k]), "gap_m": float(rel.distance_m[w]),
+                    "ego_closing_mps": float(toward * ego.vy_mps[k]),
+                    "other_closing_mps": float(-toward * vy[w])})
+    # SUMO-SUMO passes: every pair at every step, X extents overlapping, not the same lane slot
+    best: dict[tuple[str, str], tuple[float, float]] = {}
+    for k in np.unique(others.step):
+        rows = np.flatnonzero(others.step == k)
+        hx, hy = footprint.half_extents(others.yaw_rad[rows], others.length_m[rows],
+                                        others.width_m[rows])
+        x, y = others.x_m[rows], others.y_m[rows]
+        for i in range(rows.size - 1):
+            j = np.arange(i + 1, rows.size)
+            side_by_side = (np.abs(x[j] - x[i]) < hx[j] + hx[i]) & (
+                np.abs(y[j] - y[i]) >= hy[j] + hy[i])
+            if not side_by_side.any():
+                continue
+            jj = j[side_by_side]
+            box = (float(x[i]), float(y[i]), float(others.yaw_rad[rows[i]]),
+                   float(others.length_m[rows[i]]), float(others.width_m[rows[i]]))
+            d = footprint.distance(box, (x[jj], y[jj], others.yaw_rad[rows[jj]],
+                                         others.length_m[rows[jj]], others.width_m[rows[jj]]))
+            for jx, dist in zip(jj, d):
+                key = tuple(sorted((ids[rows[i]], ids[rows[jx]])))
+                if dist < best.get(key, (math.inf, 0.0))[0]:
+                    best[key] = (float(dist), float(ego.time_s[k]))
+    for (a, b), (gap, t) in best.items():
+        out.append({"flow_vph_per_lane": flow, "seed": seed, "pair": "sumo-sumo", "a": a,
+                    "b": b, "time_s": t, "gap_m": gap, "ego_closing_mps": math.nan,
+                    "other_closing_mps": math.nan})
+    return out
+
+
+def main() -> None:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--flows", default="900,1200")
+    p.add_argument("--seeds", type=int, default=10)
+    p.add_argument("--workers", type=int, default=2)
+    p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
+    p.add_argument("--out", type=Path, default=ROOT / "results" / "sumo_clearance")
+    args = p.parse_args()
+    from sumo_apf.cli import _overrides
+
+    overrides = _overrides(args.set)
+    jobs = [(float(f), s) for f in args.flows.split(",") for s in range(args.seeds)]
+    with ProcessPoolExecutor(args.workers) as pool:
+        rows = [r for rs in pool.map(_passes, *zip(*jobs), [overrides] * len(jobs)) for r in rs]
+    args.out.mkdir(parents=True, exist_ok=True)
+    with open(args.out / "passes.csv", "w", newline="") as f:
+        w = csv.DictWriter(f, COLUMNS)
+        w.writeheader()
+        w.writerows(rows)
+    for pair in ("ego-sumo", "sumo-sumo"):
+        g = np.array([r["gap_m"] for r in rows if r["pair"] == pair])
+        print(f"{pair}: {g.size} passes, min {g.min():.3f} m, 5th percentile "
+              f"{np.percentile(g, 5):.3f} m, below 0.45 m: {np.sum(g < 0.45)}")
+    close = [r for r in rows if r["pair"] == "ego-sumo" and r["gap_m"] < 0.45]
+    ego_moved = [r for r in close if r["ego_closing_mps"] > max(r["other_closing_mps"], 0.0)]
+    print(f"ego-sumo passes below 0.45 m: {len(close)}, of which the ego closed faster: "
+          f"{len(ego_moved)}; the rest: " + ", ".join(
+              f"flow {r['flow_vph_per_lane']:g} seed {r['seed']} {r['b']} {r['gap_m']:.2f} m "
+              f"at {r['time_s']:.2f} s" for r in close if r not in ego_moved))
+
+
+if __name__ == "__main__":
+    main()
