@@ -296,3 +296,35 @@ def test_a_new_simulation_sees_none_of_the_previous_one() -> None:
         assert [o.id for o in obstacles] == ["new"]
         assert obstacles[0].x_m == pytest.approx(150.0)
         assert b.ego_state_from_sumo().x_m == pytest.approx(100.0)
+
+
+@pytest.mark.parametrize("margin_m", [0.0, 0.6])
+def test_sumo_driver_keeps_the_margin_from_an_off_centre_ego(margin_m: float) -> None:
+    """A faster SUMO car comes up behind our ego, which hugs the right edge of lane 0 (0.975 m off
+    its centre). SL2015 keeps clear only of the sublanes a vehicle occupies: at the ego's true
+    width the car squeezes past inside the lane, within 0.45 m; with the margin it never comes
+    that close (it follows, or changes lanes to pass)."""
+    from sumo_apf.analysis.footprint import distance
+
+    params = build_params({"sim.ego_lateral_margin_m": margin_m})
+    y_ego = LANE_Y_M[0] - 0.975
+    closest = math.inf
+    with SumoBridge(BridgeConfig.from_params(params, STEP_S, seed=7)) as b:
+        b.add_ego("ego", 0, 200.0, 8.0, driven_by_sumo=False)
+        b.add_vehicle("P", 0, 160.0, 20.0, "car", constant=False)
+        x = 200.0
+        for _ in range(400):
+            x += 8.0 * STEP_S
+            b.push_ego(EgoState(x, y_ego, 0.0, 8.0))
+            b.step()
+            (p,) = [o for o in b.obstacles() if o.id == "P"]
+            centre = x + PARAMS.vehicle.centre_ahead_of_cg_m
+            closest = min(closest, float(distance(
+                (centre, y_ego, 0.0, 4.5, 1.8),
+                (np.array([p.x_m]), np.array([p.y_m]), np.array([p.yaw_rad]),
+                 np.array([p.length_m]), np.array([p.width_m])))[0]))
+        passed = b.vehicles()[0].x_m > x
+    if margin_m > 0:
+        assert closest >= 0.45
+    else:
+        assert passed and closest < 0.45
