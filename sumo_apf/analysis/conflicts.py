@@ -42,13 +42,15 @@ EVENT_COLUMNS: tuple[str, ...] = (
 SIDES: tuple[str, ...] = ("front", "rear", "left", "right")
 
 
-def _arrays(obj: Any, dtypes: Mapping[str, Any]) -> None:
-    """Every field of a dataclass as a 1-D numpy array, all of one length."""
+def as_arrays(obj: Any, dtypes: Mapping[str, Any], skip: tuple[str, ...] = ()) -> None:
+    """Every field of a dataclass (but ``skip``) as a 1-D numpy array, all of one length."""
     lengths = set()
     for f in fields(obj):
+        if f.name in skip:
+            continue
         value = np.asarray(getattr(obj, f.name), dtype=dtypes.get(f.name, float))
         if value.ndim != 1:
-            raise ValueError(f"{type(obj).__name__}.{f.name}: expected one value per row, got "
+            raise ValueError(f"{type(obj).__name__}.{f.name}: expected one value per step, got "
                              f"shape {value.shape}")
         setattr(obj, f.name, value)
         lengths.add(value.size)
@@ -71,7 +73,7 @@ class EgoMotion:
     width_m: np.ndarray
 
     def __post_init__(self) -> None:
-        _arrays(self, {"lane_index": int})
+        as_arrays(self, {"lane_index": int})
 
     def __len__(self) -> int:
         return self.time_s.size
@@ -109,7 +111,7 @@ class OthersTrack:
     width_m: np.ndarray
 
     def __post_init__(self) -> None:
-        _arrays(self, {"step": int, "id": object, "lane_index": int})
+        as_arrays(self, {"step": int, "id": object, "lane_index": int})
 
     def __len__(self) -> int:
         return self.step.size

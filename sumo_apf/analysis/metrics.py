@@ -17,11 +17,11 @@ speeds; during one they differ by under 1 %.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 
 import numpy as np
 
-from sumo_apf.analysis.conflicts import CONFLICT_METRICS
+from sumo_apf.analysis.conflicts import CONFLICT_METRICS, as_arrays
 from sumo_apf.analysis.footprint import half_extents
 
 #: metrics.csv / episodes.csv: the episode measures, in CONTRACT order (keys of episode_metrics)
@@ -68,19 +68,7 @@ class EgoTrack:
     ssm_min_ttc_s: float | None = None
 
     def __post_init__(self) -> None:
-        dtypes = {"lane_index": int, "collided": bool}
-        lengths = set()
-        for f in fields(self):
-            if f.name == "ssm_min_ttc_s":
-                continue
-            value = np.asarray(getattr(self, f.name), dtype=dtypes.get(f.name, float))
-            if value.ndim != 1:
-                raise ValueError(f"EgoTrack.{f.name}: expected one value per step, got shape "
-                                 f"{value.shape}")
-            setattr(self, f.name, value)
-            lengths.add(value.size)
-        if len(lengths) > 1:
-            raise ValueError(f"EgoTrack: arrays of different lengths {sorted(lengths)}")
+        as_arrays(self, {"lane_index": int, "collided": bool}, skip=("ssm_min_ttc_s",))
 
     def __len__(self) -> int:
         return self.time_s.size
