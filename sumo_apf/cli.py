@@ -1,4 +1,5 @@
-"""The ``sumo-apf`` command line (CONTRACT.md): scenario, sweep, bench, gui (and params, export).
+"""The ``sumo-apf`` command line (CONTRACT.md): scenario, sweep, catalogue, bench, gui (and params,
+export).
 
 Exit codes: 0 success (a collision is a result), 2 bad input (one line on stderr naming the file,
 the key and what is wrong; nothing written), 1 an internal error.
@@ -6,6 +7,9 @@ the key and what is wrong; nothing written), 1 an internal error.
 from __future__ import annotations
 
 import argparse
+import math
+import os
+import re
 import sys
 from pathlib import Path
 from typing import Any, Sequence
@@ -14,11 +18,30 @@ from sumo_apf.errors import InputError
 from sumo_apf.params import parse_value
 
 
+#: exit status when the reader of our output went away (128 + SIGPIPE, as a shell reports it)
+BROKEN_PIPE_EXIT = 141
+
+
 class _Parser(argparse.ArgumentParser):
     """argparse whose usage errors are bad input (exit 2, one line)."""
 
     def error(self, message: str) -> None:  # noqa: D401 - argparse hook
         raise InputError(message)
+
+
+class _VersionAction(argparse.Action):
+    """``--version``: ours and SUMO's (asked from libsumo only when requested)."""
+
+    def __init__(self, option_strings: Sequence[str], dest: str, **kwargs: Any) -> None:
+        super().__init__(option_strings, dest, nargs=0, default=argparse.SUPPRESS, **kwargs)
+
+    def __call__(self, parser: argparse.ArgumentParser, *args: Any) -> None:
+        from importlib.metadata import version
+
+        from sumo_apf.sim.sumo_paths import sumo_version
+
+        print(f"sumo-apf {version('sumo-apf')}, SUMO {sumo_version()}")
+        parser.exit()
 
 
 def _overrides(pairs: Sequence[str]) -> dict[str, Any]:
@@ -39,39 +62,165 @@ def _check_seed(seed: int) -> None:
         raise InputError(f"--seed: {seed} is not in 0..{MAX_SEED}")
 
 
+def _sumo_output_kinds(text: str | None) -> tuple[str, ...]:
+    """``--sumo-output fcd,ssm,collisions`` as a tuple of known kinds (empty when absent)."""
+    if not text:
+        return ()
+    from sumo_apf.sim.bridge import SUMO_OUTPUT_FILES
+
+    kinds = tuple(dict.fromkeys(k.strip() for k in text.split(",")))
+    unknown = [k for k in kinds if k not in SUMO_OUTPUT_FILES]
+    if unknown:
+        raise InputError(f"--sumo-output: {unknown[0]!r} is not one of "
+                         f"{', '.join(SUMO_OUTPUT_FILES)}")
+    return kinds
+
+
 def _default_out(path: Path) -> Path:
     return Path("results") / path.stem
+
+
+def _out_dir(args: argparse.Namespace, names: Sequence[str] = ()) -> Path:
+    """``--out`` (or its default), checked writable before anything runs."""
+    from sumo_apf.io.report import check_out_dir
+
+    out = args.out or _default_out(args.file)
+    check_out_dir(out, "--out", names)
+    return out
+
+
+def _positive_seconds(text: str) -> float:
+    """An argparse type: seconds > 0 (finite)."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected seconds, got {text!r}") from None
+    if not 0.0 < value < float("inf"):
+        raise argparse.ArgumentTypeError(f"expected seconds > 0, got {text!r}")
+    return value
+
+
+def _at_least_one(text: str) -> int:
+    """An argparse type: an integer >= 1."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer >= 1, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected an integer >= 1, got {text!r}")
+    return value
+
+
+def _check_display() -> None:
+    """sumo-gui needs a display: on X11/Wayland systems one of DISPLAY, WAYLAND_DISPLAY; a local
+    X display (``:N``) has its socket /tmp/.X11-unix/XN."""
+    if sys.platform.startswith(("win", "darwin")):
+        return
+    if not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
+        raise InputError("gui: no display (DISPLAY is not set); run it on a desktop or under "
+                         "xvfb-run, or use `sumo-apf scenario` headless")
+    local = re.fullmatch(r":(\d+)(?:\.\d+)?", os.environ.get("DISPLAY", ""))
+    if local and not os.environ.get("WAYLAND_DISPLAY") \
+            and not Path(f"/tmp/.X11-unix/X{local.group(1)}").exists():
+        raise InputError(f"gui: no X server on display {local.group(0)} (DISPLAY); run it on a "
+                         "desktop or under xvfb-run, or use `sumo-apf scenario` headless")
 
 
 def _cmd_scenario(args: argparse.Namespace) -> int:
     from sumo_apf.sim.episode import run_episode
     from sumo_apf.io.scenario import load_scenario
 
+    kinds = _sumo_output_kinds(args.sumo_output)
     scenario = load_scenario(args.file, _overrides(args.set))
     _check_seed(args.seed)
-    out = args.out or _default_out(args.file)
-    row = run_episode(scenario, args.seed, out_dir=out, plots=not args.no_plots)
+    if args.animate is not None:
+        from sumo_apf.analysis.animation import check_target
+        check_target(args.animate)
+        if not (args.animate_fps > 0.0 and math.isfinite(args.animate_fps)):
+            raise InputError(f"--animate-fps: {args.animate_fps} is not a rate > 0 (frames/s)")
+    out = _out_dir(args, ("trajectory.csv", "actors.csv", "metrics.csv"))
+    row = run_episode(scenario, args.seed, out_dir=out, plots=not args.no_plots,
+                      timeout_s=args.timeout, sumo_outputs=kinds)
     print(f"{scenario.name}: status {row['status']}"
           + (f" ({row['error']})" if row["error"] else "")
           + f", collision {row['collision']}, min TTC {row['min_ttc_s']} s -> {out}")
+    if args.animate is not None:
+        from sumo_apf.analysis.animation import animate_run
+        from sumo_apf.sim.network import load_network
+
+        frames = animate_run(args.animate, out, load_network().road, scenario.params.vehicle,
+                             scenario.step_s, args.animate_fps)
+        print(f"{scenario.name}: animation of {frames} frames -> {args.animate}")
     return 0
 
 
 def _cmd_gui(args: argparse.Namespace) -> int:
     from sumo_apf.sim.episode import run_episode
+    from sumo_apf.sim.gui_view import GuiView
     from sumo_apf.io.scenario import load_scenario
 
+    _check_display()
     scenario = load_scenario(args.file, _overrides(args.set))
     _check_seed(args.seed)
-    row = run_episode(scenario, args.seed, gui=True)
-    print(f"{scenario.name}: status {row['status']}")
+    view = GuiView(_gui_options(args))
+    row = run_episode(scenario, args.seed, gui=True, view=view)
+    if row["status"] == "error":
+        print(f"sumo-apf: error: gui: {row['error']}", file=sys.stderr)
+        return 1
+    print(f"{scenario.name}: status {row['status']}"
+          + (f", {len(view.frames)} frames -> {args.record}" if args.record else ""))
     return 0
 
 
-def _cmd_sweep(args: argparse.Namespace) -> int:
-    from sumo_apf.batch.sweep import run_sweep
+def _gui_options(args: argparse.Namespace):
+    """The GuiOptions of ``gui``'s command line (bad values: InputError)."""
+    from sumo_apf.sim.gui_view import GuiOptions
 
-    result = run_sweep(args.file, args.out, args.executor, args.workers, args.address, args.resume)
+    if not (args.speed >= 0.0 and math.isfinite(args.speed)):
+        raise InputError(f"--speed: {args.speed} is not a factor >= 0 (0: as fast as possible)")
+    if args.every < 1:
+        raise InputError(f"--every: {args.every} is not a step count >= 1")
+    if not (args.view_width > 0.0 and math.isfinite(args.view_width)):
+        raise InputError(f"--view-width: {args.view_width} is not a length > 0 (metres)")
+    width, sep, height = args.window_size.lower().partition("x")
+    if not (sep and width.isdigit() and height.isdigit() and int(width) >= 200
+            and int(height) >= 200):
+        raise InputError(f"--window-size: {args.window_size!r} is not WIDTHxHEIGHT in pixels, "
+                         "each >= 200 (e.g. 1280x480)")
+    if args.record is not None and args.record.exists() and not args.record.is_dir():
+        raise InputError(f"--record: {args.record} exists and is not a directory")
+    return GuiOptions(speed=args.speed, window_size=(int(width), int(height)),
+                      view_width_m=args.view_width, keep_open=args.keep_open,
+                      record_dir=args.record, record_every=args.every, influence=args.influence)
+
+
+def _cmd_sweep(args: argparse.Namespace) -> int:
+    from sumo_apf.batch.sweep import OUTPUT_NAMES, run_sweep
+
+    kinds = _sumo_output_kinds(args.sumo_output)
+    out = _out_dir(args, OUTPUT_NAMES)
+    result = run_sweep(args.file, out, args.executor, args.workers, args.address, args.resume,
+                       args.timeout, sumo_outputs=kinds)
+    print(result)
+    return 0
+
+
+def _list(text: str | None) -> list[str] | None:
+    """A comma-separated option value as a list (None when absent)."""
+    if text is None:
+        return None
+    items = [t.strip() for t in text.split(",") if t.strip()]
+    if not items:
+        raise InputError(f"expected a comma-separated list, got {text!r}")
+    return items
+
+
+def _cmd_catalogue(args: argparse.Namespace) -> int:
+    from sumo_apf.batch.catalogue import run_catalogue
+
+    result = run_catalogue(args.out or Path("results") / "catalogue", _list(args.planners),
+                           _list(args.families), args.executor, args.workers, args.address,
+                           args.resume, args.quick, args.timeout)
     print(result)
     return 0
 
@@ -79,7 +228,11 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
 def _cmd_bench(args: argparse.Namespace) -> int:
     from sumo_apf.batch.bench import run_bench
 
-    run_bench(quick=args.quick, out_dir=args.out or Path("results") / "bench")
+    from sumo_apf.io.report import check_out_dir
+
+    out = args.out or Path("results") / "bench"
+    check_out_dir(out, "--out", ("bench.csv",))
+    run_bench(quick=args.quick, out_dir=out)
     return 0
 
 
@@ -117,6 +270,8 @@ def _cmd_params(args: argparse.Namespace) -> int:
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of every command."""
     parser = _Parser(prog="sumo-apf", description=__doc__.splitlines()[0])
+    parser.add_argument("--version", action=_VersionAction,
+                        help="print the package's and SUMO's versions and exit")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
     def episode_args(p: argparse.ArgumentParser) -> None:
@@ -125,24 +280,69 @@ def build_parser() -> argparse.ArgumentParser:
         p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                        help="override a parameter or scenario key by its dotted name")
 
+    def sumo_output_arg(p: argparse.ArgumentParser, where: str) -> None:
+        p.add_argument("--sumo-output", metavar="LIST",
+                       help=f"SUMO's own XML outputs, any of fcd,ssm,collisions ({where})")
+
     p = sub.add_parser("scenario", help="run one episode headless")
     episode_args(p)
     p.add_argument("--out", type=Path, help="output directory (default results/<file stem>/)")
     p.add_argument("--no-plots", action="store_true", help="skip the figures")
+    p.add_argument("--timeout", type=_positive_seconds, metavar="S",
+                   help="wall-clock budget of the episode (default: none)")
+    p.add_argument("--animate", type=Path, metavar="FILE.gif|FILE.mp4",
+                   help="also write an animation of the episode (MP4 needs ffmpeg)")
+    p.add_argument("--animate-fps", type=float, default=10.0, metavar="FPS",
+                   help="frames per second of simulated time (default 10; played at real time)")
+    sumo_output_arg(p, "DIR/fcd.xml, DIR/ssm.xml, DIR/collisions.xml")
     p.set_defaults(run=_cmd_scenario)
 
     p = sub.add_parser("gui", help="watch the episode live in sumo-gui")
     episode_args(p)
+    p.add_argument("--speed", type=float, default=1.0, metavar="FACTOR",
+                   help="playback speed: simulated seconds per wall second (default 1: real "
+                        "time; 0: as fast as possible)")
+    p.add_argument("--window-size", default="1280x480", metavar="WxH",
+                   help="sumo-gui's window in pixels (default 1280x480)")
+    p.add_argument("--view-width", type=float, default=100.0, metavar="M",
+                   help="metres of road across the view (default 100)")
+    p.add_argument("--keep-open", action="store_true",
+                   help="leave the window open at the end (until you close it)")
+    p.add_argument("--record", type=Path, metavar="DIR",
+                   help="write sumo-gui screenshots DIR/step_K.png")
+    p.add_argument("--every", type=int, default=1, metavar="N",
+                   help="with --record: a screenshot of every N-th step (default 1)")
+    p.add_argument("--influence", action="store_true",
+                   help="draw the influence range of the vehicle the planner reacts to")
     p.set_defaults(run=_cmd_gui)
 
     p = sub.add_parser("sweep", help="run every (axis point x seed) episode of a sweep file")
     p.add_argument("file", type=Path, help="sweep file (TOML)")
     p.add_argument("--out", type=Path, help="output directory (default results/<file stem>/)")
     p.add_argument("--executor", choices=("local", "dask"), help="override the file's executor")
-    p.add_argument("--workers", type=int, help="worker processes")
+    p.add_argument("--workers", type=_at_least_one, help="worker processes")
     p.add_argument("--address", help="a running Dask scheduler, e.g. tcp://host:8786")
     p.add_argument("--resume", action="store_true", help="run only the pairs not yet in episodes.csv")
+    p.add_argument("--timeout", type=_positive_seconds, metavar="S",
+                   help="wall-clock budget of each episode (default: the file's "
+                        "executor.timeout_s, else 1800)")
+    sumo_output_arg(p, "one folder per episode under DIR/sumo/")
     p.set_defaults(run=_cmd_sweep)
+
+    p = sub.add_parser("catalogue", help="run the built-in test catalogue (Euro NCAP AEB C2C, "
+                                         "UN R157) for several planners")
+    p.add_argument("--planners", help="comma-separated planner kinds (default: all four)")
+    p.add_argument("--families", help="comma-separated families (default: all)")
+    p.add_argument("--out", type=Path, help="output directory (default results/catalogue/)")
+    p.add_argument("--executor", choices=("local", "dask"),
+                   help="local process pool (default; Dask with --address)")
+    p.add_argument("--workers", type=_at_least_one, help="worker processes")
+    p.add_argument("--address", help="a running Dask scheduler, e.g. tcp://host:8786")
+    p.add_argument("--resume", action="store_true", help="run only the episodes not yet done")
+    p.add_argument("--timeout", type=_positive_seconds, metavar="S",
+                   help="wall-clock budget of each episode (default 1800)")
+    p.add_argument("--quick", action="store_true", help="one case per family (for tests)")
+    p.set_defaults(run=_cmd_catalogue)
 
     p = sub.add_parser("bench", help="measure the cost figures of bench.csv")
     p.add_argument("--quick", action="store_true", help="a shorter run (about a minute)")
@@ -163,10 +363,16 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of ``sumo-apf``."""
     try:
         args = build_parser().parse_args(argv)
-        return args.run(args)
+        code = args.run(args)
+        sys.stdout.flush()  # inside the try: a reader gone at the last flush is a broken pipe too
+        return code
     except InputError as err:
         print(f"sumo-apf: error: {err}", file=sys.stderr)
         return 2
+    except BrokenPipeError:  # `sumo-apf params | head`: the reader left; say nothing more
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())  # Python docs, "Note on SIGPIPE"
+        return BROKEN_PIPE_EXIT
 
 
 if __name__ == "__main__":

@@ -43,10 +43,11 @@ SIDES: tuple[str, ...] = ("front", "rear", "left", "right")
 
 
 def as_arrays(obj: Any, dtypes: Mapping[str, Any], skip: tuple[str, ...] = ()) -> None:
-    """Every field of a dataclass (but ``skip``) as a 1-D numpy array, all of one length."""
+    """Every field of a dataclass (but ``skip`` and those left None) as a 1-D numpy array, all
+    of one length."""
     lengths = set()
     for f in fields(obj):
-        if f.name in skip:
+        if f.name in skip or getattr(obj, f.name) is None:
             continue
         value = np.asarray(getattr(obj, f.name), dtype=dtypes.get(f.name, float))
         if value.ndim != 1:

@@ -1,18 +1,28 @@
 """Who drives the ego: our stack (planner -> lateral MPC + fuzzy-PID -> bicycle model, the pose
-pushed into SUMO) or SUMO itself (the ``sumo`` baseline, Krauss + SL2015), behind one contract:
-``decide(snap) -> Decision`` then ``advance(ego, decision, bridge) -> next EgoState``."""
+pushed into SUMO), the reference driver (``careful_driver``: UN R157's careful human driver on
+the same bicycle model, the lateral MPC keeping its lane centre) or SUMO itself (the ``sumo``
+baseline, Krauss + SL2015), behind one contract: ``observe(ego, sensed, t) -> EgoState`` (the
+ego's state this step), ``decide(snap) -> Decision``, ``move(ego, decision) -> next EgoState``
+(None: SUMO moves the ego itself). No driver steps SUMO: the episode loop does."""
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
+import numpy as np
+
+from sumo_apf.angles import wrap_angle
 from sumo_apf.control.fuzzy_pid import FuzzyPid
 from sumo_apf.control.lateral_mpc import LateralMpc
-from sumo_apf.params import Params
+from sumo_apf.manoeuvre import EMERGENCY, FOLLOWING, LANE_CHANGE, LANE_KEEPING
+from sumo_apf.params import G_MPS2, Params
+from sumo_apf.planner.careful_driver import BRAKE, CarefulDriver
 from sumo_apf.planner.classic_apf import ClassicApfPlanner
 from sumo_apf.planner.improved_apf import ImprovedApfPlanner
-from sumo_apf.planner.plan import LC, LK
-from sumo_apf.sim.bridge import SumoBridge
+from sumo_apf.planner.plan import LC, LK, Plan
+from sumo_apf.sim.bridge import SumoError
+from sumo_apf.sim.frames import front_bumper
+from sumo_apf.sim.sensing import Sensed
 from sumo_apf.sim.stopwatch import Stopwatch
 from sumo_apf.snapshot import Road, Snapshot
 from sumo_apf.vehicle.dynamics import BicycleModel
@@ -36,10 +46,27 @@ class Decision:
     mpc_status: str = ""
     mpc_solve_ms: float = math.nan
     force_y_n: float = math.nan
+    path_x_m: np.ndarray | None = None   # the plan's reference path (None: SUMO drives)
+    path_y_m: np.ndarray | None = None
+    focus_id: str = ""                   # the vehicle followed or yielded to ("": none)
+    focus_range_m: float = math.nan      # its influence range (nan: none)
+    following: bool = False              # slowed below the desired speed for the focus vehicle
+    emergency: bool = False              # braking at the ego's limit (vehicle.brake_max_mps2)
+
+    @property
+    def manoeuvre(self) -> str:
+        """emergency, lane_change, following or lane_keeping (the first that applies)."""
+        if self.emergency:
+            return EMERGENCY
+        if self.mode == LC:
+            return LANE_CHANGE
+        return FOLLOWING if self.following else LANE_KEEPING
 
 
 class StackDriver:
     """The paper's stack: improved (or classic) APF planner, lateral MPC, fuzzy-PID, 3-DOF model."""
+
+    senses_leader = False
 
     def __init__(self, params: Params, planner_kind: str, dt_s: float, watch: Stopwatch) -> None:
         planner_cls = ImprovedApfPlanner if planner_kind == "improved_apf" else ClassicApfPlanner
@@ -47,8 +74,13 @@ class StackDriver:
         self.mpc = LateralMpc(params, dt_s)
         self.pid = FuzzyPid(params, dt_s)
         self.model = BicycleModel(params.vehicle)
+        self.brake_max_mps2 = params.vehicle.brake_max_mps2
         self.dt_s = dt_s
         self._watch = watch
+
+    def observe(self, ego: EgoState, sensed: Sensed, time_s: float) -> EgoState:
+        """Our own dynamics hold the ego's state: ``ego`` as it is."""
+        return ego
 
     def decide(self, snap: Snapshot) -> Decision:
         """Plan, then both trackers."""
@@ -59,46 +91,115 @@ class StackDriver:
         accel, _ = self.pid.update(snap.ego.vx_mps, plan.target_speed_mps)
         self._watch.lap("fuzzy_pid")
         ax, ay = self.model.accelerations(snap.ego, steer)
+        focus = plan.debug.get("focus", math.nan)
+        focus_id = snap.obstacles[int(focus)].id if math.isfinite(focus) else ""
         return Decision(steer_rad=steer, ax_mps2=ax, ay_mps2=ay, ref_x_m=float(plan.x_m[1]),
                         ref_y_m=float(plan.y_m[1]), target_speed_mps=plan.target_speed_mps,
                         mode=plan.mode, accel_demand_mps2=accel, mpc_status=mpc_debug.status,
                         mpc_solve_ms=mpc_debug.solve_ms,
-                        force_y_n=float(plan.debug.get("F_y", math.nan)))
+                        force_y_n=float(plan.debug.get("F_y", math.nan)),
+                        path_x_m=plan.x_m, path_y_m=plan.y_m, focus_id=focus_id,
+                        focus_range_m=float(plan.debug.get("focus_r_m", math.nan)),
+                        following=bool(focus_id) and plan.mode == LK
+                        and plan.target_speed_mps < snap.desired_speed_mps,
+                        emergency=accel <= -self.brake_max_mps2)
 
-    def advance(self, ego: EgoState, decision: Decision, bridge: SumoBridge) -> EgoState:
-        """Our dynamics move the ego; its pose goes to SUMO; SUMO steps."""
+    def move(self, ego: EgoState, decision: Decision) -> EgoState:
+        """Our dynamics move the ego over one step (the loop pushes the pose to SUMO)."""
         nxt = self.model.step(ego, decision.steer_rad, decision.accel_demand_mps2, self.dt_s)
         self._watch.lap("dynamics")
-        bridge.push_ego(nxt)
-        bridge.step()
-        self._watch.lap("sumo_step")
         return nxt
+
+
+class CarefulStackDriver(StackDriver):
+    """The reference driver (planner/careful_driver.py) decides the acceleration; the lateral MPC
+    tracks the home lane's centre; the bicycle model moves the ego. Its brakes reach the
+    regulation's 0.774 g (the vehicle's ``brake_max_mps2`` is raised to it where lower) with the
+    drive lag ``careful.drive_lag_s``."""
+
+    def __init__(self, params: Params, dt_s: float, watch: Stopwatch) -> None:
+        care = params.careful
+        vehicle = replace(params.vehicle, drive_lag_s=care.drive_lag_s,
+                          brake_max_mps2=max(params.vehicle.brake_max_mps2,
+                                             care.max_decel_g * G_MPS2))
+        self.driver = CarefulDriver(care, vehicle, dt_s)
+        self.mpc = LateralMpc(params, dt_s)
+        self.model = BicycleModel(vehicle)
+        self.dt_s = dt_s
+        self._n_p = params.mpc.n_p
+        self._watch = watch
+
+    def decide(self, snap: Snapshot) -> Decision:
+        """The careful driver's demand, the MPC's steering towards the home lane's centre."""
+        ego = snap.ego
+        long = self.driver.decide(snap)
+        self._watch.lap("planner")
+        k = np.arange(self._n_p + 1)
+        y_ref = snap.road.lane_centre_m(snap.home_lane)
+        plan = Plan(x_m=ego.x_m + ego.vx_mps * self.dt_s * k, y_m=np.full(k.size, y_ref),
+                    yaw_rad=np.zeros(k.size), target_speed_mps=long.target_speed_mps, mode=LK,
+                    target_lane=snap.home_lane)
+        steer, mpc_debug = self.mpc.update(ego, plan)
+        self._watch.lap("mpc")
+        ax, ay = self.model.accelerations(ego, steer)
+        return Decision(steer_rad=steer, ax_mps2=ax, ay_mps2=ay, ref_x_m=float(plan.x_m[1]),
+                        ref_y_m=y_ref, target_speed_mps=long.target_speed_mps, mode=LK,
+                        accel_demand_mps2=long.accel_mps2, mpc_status=mpc_debug.status,
+                        mpc_solve_ms=mpc_debug.solve_ms, path_x_m=plan.x_m, path_y_m=plan.y_m,
+                        focus_id=long.hazard_id,
+                        following=long.target_speed_mps < snap.desired_speed_mps,
+                        emergency=long.phase == BRAKE)
 
 
 class SumoDriver:
     """SUMO's own driver models drive the ego (the ``sumo`` baseline), recorded like ours."""
 
+    senses_leader = True  # observe() needs SUMO's leader of the ego (Sensed.ego_leader)
+
     def __init__(self, params: Params, road: Road, watch: Stopwatch) -> None:
         self.road = road
         self.wheelbase_m = params.vehicle.wheelbase_m
+        self.cg_to_front_m = params.vehicle.cg_to_front_m
+        self.brake_max_mps2 = params.vehicle.brake_max_mps2
         self._watch = watch
+        self._prev: tuple[float, float, float] | None = None  # time, yaw, speed
+        self._leader = ""  # SUMO's leader of the ego, as last observed
+
+    def observe(self, ego: EgoState, sensed: Sensed, time_s: float) -> EgoState:
+        """The ego as SUMO moved it: centre of gravity ``cg_to_front_m`` behind the front bumper,
+        math yaw, speed along the heading (vy = 0), yaw rate and acceleration by finite
+        differences from the previous observation (0 at the first); and SUMO's leader of it."""
+        pose = sensed.ego
+        if pose is None:
+            raise SumoError("the ego is not in the simulation")
+        yaw, v = pose.yaw_rad, pose.speed_mps
+        x, y = front_bumper(pose.x_front_m, pose.y_front_m, yaw, -self.cg_to_front_m)
+        yaw_rate = ax = 0.0
+        if self._prev is not None and time_s > self._prev[0]:
+            dt = time_s - self._prev[0]
+            yaw_rate = float(wrap_angle(yaw - self._prev[1])) / dt
+            ax = (v - self._prev[2]) / dt
+        self._prev = (time_s, yaw, v)
+        self._leader = sensed.ego_leader
+        return EgoState(x, y, yaw, v, 0.0, yaw_rate, ax)
 
     def decide(self, snap: Snapshot) -> Decision:
-        """Estimates from SUMO's motion (the bridge's finite differences): kinematic steering from
-        the yaw rate, a_y = v r."""
+        """Kinematic steering from the observed yaw rate, a_y = v r; the focus vehicle is SUMO's
+        leader of the ego (following while in lane keeping and below the desired speed)."""
         ego = snap.ego
         ay = ego.vx_mps * ego.yaw_rate_rps
         steer = math.atan(self.wheelbase_m * ego.yaw_rate_rps / max(ego.vx_mps, 1.0))
         lane = self.road.lane_of(ego.y_m)
         mode = LC if abs(ego.y_m - self.road.lane_centre_m(lane)) > _LC_OFFSET_M else LK
+        following = bool(self._leader) and mode == LK and ego.vx_mps < snap.desired_speed_mps
         return Decision(steer_rad=steer, ax_mps2=ego.ax_mps2, ay_mps2=ay, ref_x_m=math.nan,
-                        ref_y_m=math.nan, target_speed_mps=snap.desired_speed_mps, mode=mode)
+                        ref_y_m=math.nan, target_speed_mps=snap.desired_speed_mps, mode=mode,
+                        focus_id=self._leader, following=following,
+                        emergency=ego.ax_mps2 <= -self.brake_max_mps2)
 
-    def advance(self, ego: EgoState, decision: Decision, bridge: SumoBridge) -> EgoState:
-        """SUMO steps and moves the ego itself."""
-        bridge.step()
-        self._watch.lap("sumo_step")
-        return bridge.ego_state_from_sumo()
+    def move(self, ego: EgoState, decision: Decision) -> None:
+        """SUMO moves the ego itself in its step."""
+        return None
 
 
 def make_driver(params: Params, planner_kind: str, road: Road, dt_s: float,
@@ -106,5 +207,7 @@ def make_driver(params: Params, planner_kind: str, road: Road, dt_s: float,
     """The driver for a scenario's ``planner.kind``."""
     if planner_kind == "sumo":
         return SumoDriver(params, road, watch)
+    if planner_kind == "careful_driver":
+        return CarefulStackDriver(params, dt_s, watch)
     return StackDriver(params, planner_kind, dt_s, watch)
 
