@@ -4,7 +4,8 @@ For each episode of the density sweep's scenario (improved APF) at the given flo
 every pass (a pair of vehicles whose footprints' X extents overlap, beside each other) gives its
 smallest footprint distance; ego passes also say who closed the lateral gap at that moment (the
 ego's lateral speed towards the other against the other's towards the ego). Prints one line per
-group and writes results/sumo_clearance/passes.csv.
+group and the SSM comparison, and writes results/sumo_clearance/passes.csv and episodes.csv
+(the metrics rows).
 
     python experiments/sumo_clearance.py [--flows 900,1200] [--seeds 10] [--workers 2]
         [--set KEY=VALUE ...]
@@ -25,7 +26,7 @@ COLUMNS = ("flow_vph_per_lane", "seed", "pair", "a", "b", "time_s", "gap_m", "eg
            "other_closing_mps")
 
 
-def _passes(flow: float, seed: int, overrides: dict) -> list[dict]:
+def _passes(flow: float, seed: int, overrides: dict) -> tuple[list[dict], dict]:
     from sumo_apf.analysis import conflicts, footprint
     from sumo_apf.io.scenario import load_scenario
     from sumo_apf.sim.episode import simulate
@@ -83,7 +84,7 @@ def _passes(flow: float, seed: int, overrides: dict) -> list[dict]:
         out.append({"flow_vph_per_lane": flow, "seed": seed, "pair": "sumo-sumo", "a": a,
                     "b": b, "time_s": t, "gap_m": gap, "ego_closing_mps": math.nan,
                     "other_closing_mps": math.nan})
-    return out
+    return out, {"flow_vph_per_lane": flow, **r.row}
 
 
 def main() -> None:
@@ -99,12 +100,28 @@ def main() -> None:
     overrides = _overrides(args.set)
     jobs = [(float(f), s) for f in args.flows.split(",") for s in range(args.seeds)]
     with ProcessPoolExecutor(args.workers) as pool:
-        rows = [r for rs in pool.map(_passes, *zip(*jobs), [overrides] * len(jobs)) for r in rs]
+        results = list(pool.map(_passes, *zip(*jobs), [overrides] * len(jobs)))
+    rows = [r for rs, _ in results for r in rs]
+    episodes = [e for _, e in results]
     args.out.mkdir(parents=True, exist_ok=True)
     with open(args.out / "passes.csv", "w", newline="") as f:
         w = csv.DictWriter(f, COLUMNS)
         w.writeheader()
         w.writerows(rows)
+    with open(args.out / "episodes.csv", "w", newline="") as f:
+        w = csv.DictWriter(f, list(episodes[0]))
+        w.writeheader()
+        w.writerows(episodes)
+    ok = [e for e in episodes if e["status"] != "error"]
+    both = [e for e in ok if math.isfinite(e["min_ttc_s"]) and e["ssm_min_ttc_s"] is not None]
+    ours = np.array([e["min_ttc_s"] for e in both])
+    ssm = np.array([e["ssm_min_ttc_s"] for e in both])
+    print(f"episodes: {len(episodes)} ({len(episodes) - len(ok)} errors, "
+          f"{sum(e['collision'] for e in ok)} collisions); min TTC finite in both ours and "
+          f"SSM's: {len(both)}, correlation {np.corrcoef(ours, ssm)[0, 1]:.2f}; SSM TTC < 1 s "
+          f"where ours >= 3 s: {int(np.sum((ssm < 1.0) & (ours >= 3.0)))}; events "
+          f"{sum(e['n_events'] for e in ok)}, min_lat_gap_m < 0.45 m in "
+          f"{sum(e['min_lat_gap_m'] < 0.45 for e in ok)} episodes")
     for pair in ("ego-sumo", "sumo-sumo"):
         g = np.array([r["gap_m"] for r in rows if r["pair"] == pair])
         print(f"{pair}: {g.size} passes, min {g.min():.3f} m, 5th percentile "

@@ -65,7 +65,7 @@ def _points(values: np.ndarray | None) -> str:
 class _Recorder:
     """Preallocated per-step arrays of the trajectory and the safety inputs of the metrics."""
 
-    def __init__(self, n_steps: int, actors_radius_m: float) -> None:
+    def __init__(self, n_steps: int, keep_tables: bool, actors_radius_m: float) -> None:
         self.n = 0
         self.cols = {c: np.full(n_steps, np.nan) for c in report.TRAJECTORY_COLUMNS
                      if c not in report.TRAJECTORY_TEXT_COLUMNS}
@@ -77,6 +77,7 @@ class _Recorder:
                        "contact_speed_mps": np.full(n_steps, np.nan),
                        "edge_margin_m": np.full(n_steps, np.nan)}
         self.collided = np.zeros(n_steps, dtype=bool)
+        self.keep_tables = keep_tables
         self.actors_radius_m = actors_radius_m
         self.vehicle_rows: list[tuple] = []  # (step, VehicleRow) of every vehicle sensed
 
@@ -122,7 +123,7 @@ class _Recorder:
         table["jerk_mps3"] = jerk
         table["lane_index"] = table["lane_index"].astype(int)
         table.update({c: v[:n] for c, v in self.text.items()})
-        kept = self.keep_actors  # the path's text only where the tables are written
+        kept = self.keep_tables  # the path's text only where the tables are written
         table["plan_x_m"] = [_points(x) if kept else "" for x, _ in self.paths[:n]]
         table["plan_y_m"] = [_points(y) if kept else "" for _, y in self.paths[:n]]
         return table
@@ -191,7 +192,7 @@ def simulate(scenario: Scenario, seed: int, keep_tables: bool = True,
     vp = params.vehicle
     centre_ahead_m = vp.centre_ahead_of_cg_m
     watch = Stopwatch(profile_s)
-    rec = _Recorder(scenario.n_steps, params.metrics.actors_radius_m)
+    rec = _Recorder(scenario.n_steps, keep_tables, params.metrics.actors_radius_m)
     error, ssm_ttc = None, None
     resolution_m = params.metrics.contact_resolution_m
     before: tuple[tuple, dict[str, int], tuple] | None = None  # last step's ego box, ids, others
