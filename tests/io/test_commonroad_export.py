@@ -123,3 +123,11 @@ def test_pet_agrees_with_a_shapely_oracle(exported):
     assert len(pets) == 1                          # returning ahead of OB into lane 0
     assert float(row["min_pet_s"]) == pytest.approx(pets[0], abs=1e-9)
     assert 1.0 < pets[0] < 10.0
+
+
+def test_export_of_a_folder_without_an_episode_is_bad_input(tmp_path, capsys):
+    assert main(["export", "commonroad", str(tmp_path / "missing")]) == 2
+    assert main(["export", "commonroad", str(tmp_path)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 2 and "trajectory.csv" in err[1]
+    assert list(tmp_path.iterdir()) == []
