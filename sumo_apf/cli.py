@@ -1,4 +1,4 @@
-"""The ``sumo-apf`` command line (CONTRACT.md): scenario, sweep, catalogue, bench, gui (and params,
+"""The ``sumo-apf`` command line (docs/cli.md): scenario, sweep, catalogue, bench, gui (and params,
 export).
 
 Exit codes: 0 success (a collision is a result), 2 bad input (one line on stderr naming the file,
@@ -11,12 +11,13 @@ import math
 import os
 import re
 import sys
+from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import Any, Sequence
+from typing import Any, NoReturn
 
 from sumo_apf.errors import InputError
 from sumo_apf.params import parse_value
-
+from sumo_apf.threads import use_one_thread
 
 #: exit status when the reader of our output went away (128 + SIGPIPE, as a shell reports it)
 BROKEN_PIPE_EXIT = 141
@@ -25,7 +26,7 @@ BROKEN_PIPE_EXIT = 141
 class _Parser(argparse.ArgumentParser):
     """argparse whose usage errors are bad input (exit 2, one line)."""
 
-    def error(self, message: str) -> None:  # noqa: D401 - argparse hook
+    def error(self, message: str) -> NoReturn:  # noqa: D401 - argparse hook
         raise InputError(message)
 
 
@@ -89,26 +90,22 @@ def _out_dir(args: argparse.Namespace, names: Sequence[str] = ()) -> Path:
     return out
 
 
-def _positive_seconds(text: str) -> float:
-    """An argparse type: seconds > 0 (finite)."""
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected seconds, got {text!r}") from None
-    if not 0.0 < value < float("inf"):
-        raise argparse.ArgumentTypeError(f"expected seconds > 0, got {text!r}")
-    return value
+def _checked(convert: Callable[[str], Any], ok: Callable[[Any], bool],
+             what: str) -> Callable[[str], Any]:
+    """An argparse type: ``convert(text)`` where ``ok`` holds, else "expected ``what``"."""
+    def parse(text: str) -> Any:
+        try:
+            value = convert(text)
+        except ValueError:
+            value = None
+        if value is None or not ok(value):
+            raise argparse.ArgumentTypeError(f"expected {what}, got {text!r}")
+        return value
+    return parse
 
 
-def _at_least_one(text: str) -> int:
-    """An argparse type: an integer >= 1."""
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected an integer >= 1, got {text!r}") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"expected an integer >= 1, got {text!r}")
-    return value
+_positive_seconds = _checked(float, lambda v: 0.0 < v < math.inf, "seconds > 0")
+_at_least_one = _checked(int, lambda v: v >= 1, "an integer >= 1")
 
 
 def _check_display() -> None:
@@ -127,8 +124,8 @@ def _check_display() -> None:
 
 
 def _cmd_scenario(args: argparse.Namespace) -> int:
-    from sumo_apf.sim.episode import run_episode
     from sumo_apf.io.scenario import load_scenario
+    from sumo_apf.sim.episode import run_episode
 
     kinds = _sumo_output_kinds(args.sumo_output)
     scenario = load_scenario(args.file, _overrides(args.set))
@@ -155,14 +152,15 @@ def _cmd_scenario(args: argparse.Namespace) -> int:
 
 
 def _cmd_gui(args: argparse.Namespace) -> int:
+    from sumo_apf.io.scenario import load_scenario
     from sumo_apf.sim.episode import run_episode
     from sumo_apf.sim.gui_view import GuiView
-    from sumo_apf.io.scenario import load_scenario
 
-    _check_display()
     scenario = load_scenario(args.file, _overrides(args.set))
     _check_seed(args.seed)
-    view = GuiView(_gui_options(args))
+    options = _gui_options(args)
+    _check_display()  # after the inputs: a bad option is named even without a display
+    view = GuiView(options)
     row = run_episode(scenario, args.seed, gui=True, view=view)
     if row["status"] == "error":
         print(f"sumo-apf: error: gui: {row['error']}", file=sys.stderr)
@@ -227,7 +225,6 @@ def _cmd_catalogue(args: argparse.Namespace) -> int:
 
 def _cmd_bench(args: argparse.Namespace) -> int:
     from sumo_apf.batch.bench import run_bench
-
     from sumo_apf.io.report import check_out_dir
 
     out = args.out or Path("results") / "bench"
@@ -361,6 +358,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of ``sumo-apf``."""
+    use_one_thread()  # before anything imports numpy (sumo_apf/threads.py)
     try:
         args = build_parser().parse_args(argv)
         code = args.run(args)

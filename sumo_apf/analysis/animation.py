@@ -16,12 +16,13 @@ from __future__ import annotations
 
 import os
 import shutil
+from collections.abc import Mapping
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any
 
 import numpy as np
 
-from sumo_apf.analysis.footprint import corners
+from sumo_apf.analysis.footprint import corners, ego_footprint
 from sumo_apf.errors import InputError
 from sumo_apf.manoeuvre import COLOURS, FOCUS_COLOUR, PATH_COLOUR
 from sumo_apf.params import VehicleParams
@@ -88,6 +89,7 @@ class _Scene:
     footprint centre, so the axes stay still."""
 
     def __init__(self, road: Road, view_width_m: float, ego_at: float):
+        from matplotlib.artist import Artist
         from matplotlib.backends.backend_agg import FigureCanvasAgg
         from matplotlib.collections import LineCollection
         from matplotlib.figure import Figure
@@ -111,18 +113,19 @@ class _Scene:
                                road.y_left_m - road.y_right_m, color=_ROAD_GREY, zorder=0))
         for y in (road.y_right_m + _EDGE_INSET_M, road.y_left_m - _EDGE_INSET_M):
             ax.axhline(y, color="white", lw=1.5, zorder=1)
-        legend = [Patch(color=_rgb(COLOURS[m]), label=f"ego: {_NAMES[m]}") for m in COLOURS]
+        legend: list[Artist] = [Patch(color=_rgb(COLOURS[m]), label=f"ego: {_NAMES[m]}")
+                                for m in COLOURS]
         legend += [Patch(color=_rgb(FOCUS_COLOUR), label="followed / yielded to"),
                    Patch(color=_OTHER_COLOUR, label="other vehicles"),
                    Line2D([], [], color=_rgb(PATH_COLOUR), lw=2.5, label="planned path")]
         self.fig.legend(handles=legend, loc="lower center", ncol=len(legend), fontsize=9,
                         frameon=False)
         self._polygon = Polygon
-        self.dividers = ax.add_collection(LineCollection([], colors="white", lw=1.0, zorder=1,
-                                                         animated=True))
+        self.dividers = LineCollection([], colors="white", lw=1.0, zorder=1, animated=True)
+        ax.add_collection(self.dividers)
         self.others: list[Any] = []
-        self.ego = ax.add_patch(Polygon(np.zeros((4, 2)), closed=True, zorder=4, ec="k", lw=0.6,
-                                        animated=True))
+        self.ego = Polygon(np.zeros((4, 2)), closed=True, zorder=4, ec="k", lw=0.6, animated=True)
+        ax.add_patch(self.ego)
         self.path = ax.add_line(Line2D([], [], color=_rgb(PATH_COLOUR), lw=2.5, zorder=5,
                                        solid_capstyle="round", animated=True))
         self.clock = ax.text(0.005, 0.96, "", transform=ax.transAxes, va="top", ha="left",
@@ -171,7 +174,8 @@ class _GifSink:
     """GIF frames through Pillow, each reduced to 64 colours (fast octree, no dithering)."""
 
     def __init__(self, path: Path, fps: float, size: tuple[int, int]):
-        self.path, self.duration_ms, self.frames = path, 1000.0 / fps, []
+        self.path, self.duration_ms = path, 1000.0 / fps
+        self.frames: list[Any] = []
 
     def add(self, rgb: np.ndarray) -> None:
         from PIL import Image
@@ -197,6 +201,7 @@ class _Mp4Sink:
             stdin=subprocess.PIPE, stderr=subprocess.PIPE)
 
     def add(self, rgb: np.ndarray) -> None:
+        assert self._proc.stdin is not None  # opened with stdin=PIPE
         self._proc.stdin.write(rgb.tobytes())
 
     def close(self) -> None:
@@ -216,9 +221,7 @@ def animate(path: str | os.PathLike, traj: Mapping[str, Any], actors: Mapping[st
     stride = frame_stride(step_s, fps)
     x, y = np.asarray(traj["x_m"], dtype=float), np.asarray(traj["y_m"], dtype=float)
     yaw = np.radians(np.asarray(traj["yaw_deg"], dtype=float))
-    ahead = vehicle.centre_ahead_of_cg_m                # the footprint's centre, from the CG
-    ego_boxes = corners(x + ahead * np.cos(yaw), y + ahead * np.sin(yaw), yaw, vehicle.length_m,
-                        vehicle.width_m)
+    ego_boxes = corners(*ego_footprint(x, y, yaw, vehicle))  # x, y: the CG
     speed = np.asarray(traj["speed_mps"], dtype=float)
     manoeuvre = _text(traj.get("manoeuvre"), n)
     focus_id = _text(traj.get("focus_id"), n)

@@ -28,7 +28,8 @@ A family file::
 Case parameters are those of catalogue.csv (:data:`CASE_PARAMS`). ``[set]`` values are numbers,
 strings, or arithmetic on the case parameters (+ - * / **, parentheses, min, max, abs) written
 as a string, and ``lane_change_time_s(d, D, v_peak)``: the time a scripted lane change of D m at
-peak lateral speed v_peak takes to move d m; a string that is neither a parameter nor arithmetic stays a string. Every case's
+peak lateral speed v_peak takes to move d m; a string that is neither a parameter nor arithmetic
+stays a string. Every case's
 scenario is checked like a scenario file (:mod:`sumo_apf.io.scenario`); any error is one line
 naming the family file and the key.
 """
@@ -39,14 +40,15 @@ import copy
 import itertools
 import math
 import operator
-from sumo_apf.io.toml_compat import tomllib
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any
 
 from sumo_apf.errors import InputError
 from sumo_apf.io.scenario import apply_overrides, is_valid_key, parse_scenario
+from sumo_apf.io.toml_compat import tomllib
 from sumo_apf.sim.scripted_actors import displacement_time_s
 
 #: catalogue.csv's case-parameter columns, in order
@@ -63,7 +65,8 @@ _OPS = {ast.Add: operator.add, ast.Sub: operator.sub, ast.Mult: operator.mul,
         ast.Div: operator.truediv, ast.Pow: operator.pow}
 #: functions of [set] expressions; lane_change_time_s(d, D, v_peak): when a lane change of D m
 #: at peak lateral speed v_peak has moved d m (sim/scripted_actors.py's profile)
-_FUNCS = {"min": min, "max": max, "abs": abs, "lane_change_time_s": displacement_time_s}
+_FUNCS: dict[str, Callable[..., float]] = {"min": min, "max": max, "abs": abs,
+                                           "lane_change_time_s": displacement_time_s}
 
 
 @dataclass(frozen=True)
