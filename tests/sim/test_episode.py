@@ -157,10 +157,6 @@ def test_a_rerun_without_plots_leaves_no_earlier_figures(tmp_path):
     assert main(argv) == 0
     assert len(list(out.glob("*.png"))) == 4
     assert main(argv + ["--no-plots"]) == 0
-    assert sorted(p.name for p in out.iterdir()) == [".outputs", "actors.csv", "metrics.csv",
-                                                     "run_info.csv", "trajectory.csv"]
-
-
     assert sorted(p.name for p in out.iterdir()) == [".outputs", "actors.csv", "events.csv",
                                                      "metrics.csv", "run_info.csv",
                                                      "trajectory.csv"]
