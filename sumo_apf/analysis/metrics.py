@@ -17,10 +17,11 @@ speeds; during one they differ by under 1 %.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 
 import numpy as np
 
+from sumo_apf.analysis.conflicts import CONFLICT_METRICS, as_arrays
 from sumo_apf.analysis.footprint import Rect, half_extents
 
 #: metrics.csv / episodes.csv: the episode measures, in the documented order (keys of episode_metrics)
@@ -32,12 +33,13 @@ _RUN_COLUMNS: tuple[str, ...] = ("ego_length_m", "ego_width_m", "sim_time_s", "w
 #: the measures added after the run columns (impact, braking, lateral jerk, road edges)
 EXTRA_METRICS: tuple[str, ...] = (
     "impact_speed_mps", "max_decel_mps2", "max_abs_lat_jerk_mps3", "min_edge_margin_m")
-#: the exact ordered columns of metrics.csv (episodes.csv puts axis columns first)
+#: the exact ordered columns of metrics.csv (episodes.csv puts axis columns first), then the
+#: extra measures and the conflicts from every side (analysis/conflicts.py)
 METRICS_COLUMNS: tuple[str, ...] = (
     ("scenario", "planner", "seed", "status", "error") + EPISODE_METRICS + _RUN_COLUMNS
-    + EXTRA_METRICS)
+    + EXTRA_METRICS + CONFLICT_METRICS)
 #: the numeric columns a sweep summary aggregates
-METRIC_NAMES: tuple[str, ...] = EPISODE_METRICS + _RUN_COLUMNS + EXTRA_METRICS
+METRIC_NAMES: tuple[str, ...] = EPISODE_METRICS + _RUN_COLUMNS + EXTRA_METRICS + CONFLICT_METRICS
 
 _ERROR_MAX_CHARS = 300
 
@@ -75,19 +77,7 @@ class EgoTrack:
     edge_margin_m: np.ndarray | None = None
 
     def __post_init__(self) -> None:
-        dtypes = {"lane_index": int, "collided": bool}
-        lengths = set()
-        for f in fields(self):
-            if f.name == "ssm_min_ttc_s" or getattr(self, f.name) is None:
-                continue
-            value: np.ndarray = np.asarray(getattr(self, f.name), dtype=dtypes.get(f.name, float))
-            if value.ndim != 1:
-                raise ValueError(f"EgoTrack.{f.name}: expected one value per step, got shape "
-                                 f"{value.shape}")
-            setattr(self, f.name, value)
-            lengths.add(value.size)
-        if len(lengths) > 1:
-            raise ValueError(f"EgoTrack: arrays of different lengths {sorted(lengths)}")
+        as_arrays(self, {"lane_index": int, "collided": bool}, skip=("ssm_min_ttc_s",))
 
     def __len__(self) -> int:
         return self.time_s.size
@@ -260,7 +250,8 @@ def episode_row(scenario: str, planner: str, seed: int, metrics: dict, ego_lengt
             **{k: metrics[k] for k in EPISODE_METRICS},
             "ego_length_m": ego_length_m, "ego_width_m": ego_width_m,
             "sim_time_s": sim_time_s, "wall_time_s": wall_time_s,
-            **{k: metrics.get(k) for k in EXTRA_METRICS}}
+            **{k: metrics.get(k) for k in EXTRA_METRICS},
+            **{k: metrics.get(k) for k in CONFLICT_METRICS}}
 
 
 def error_row(scenario: str, planner: str, seed: int, reason: str | BaseException) -> dict:
