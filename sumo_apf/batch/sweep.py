@@ -1,6 +1,6 @@
 """Batch experiments: a sweep file's grid of axis points x seeds, run in parallel processes.
 
-A sweep file (CONTRACT.md, "Sweep file") names a scenario, seeds (``n`` -> 0..n-1, or a list),
+A sweep file (docs/file-formats.md, "Sweep file") names a scenario, seeds (``n`` -> 0..n-1, or a list),
 ``[axes]`` (dotted key -> list of values; the grid is their product, in file order, the last axis
 varying fastest) and an ``[executor]``. One episode = (axis point, seed): the worker loads the
 scenario with the point's overrides and runs it on libsumo (no per-episode files, except SUMO's
@@ -36,7 +36,6 @@ import math
 import re
 import sys
 import threading
-from sumo_apf.io.toml_compat import tomllib
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -45,14 +44,14 @@ from typing import Any
 from tqdm import tqdm
 
 from sumo_apf.analysis import summary, sweep_plots
-from sumo_apf.io import fingerprint, report
-from sumo_apf.errors import InputError
-from sumo_apf.batch.executors import (DEFAULT_TIMEOUT_S, EXECUTOR_KINDS, Executor, ExecutorSpec,
-                                      open_executor)
 from sumo_apf.analysis.metrics import METRIC_NAMES, METRICS_COLUMNS, error_row
+from sumo_apf.batch.executors import DEFAULT_TIMEOUT_S, EXECUTOR_KINDS, Executor, ExecutorSpec, open_executor
+from sumo_apf.errors import InputError
+from sumo_apf.io import fingerprint, report
+from sumo_apf.io.scenario import MAX_SEED, check_one_line, is_valid_key, load_scenario
+from sumo_apf.io.toml_compat import tomllib
 from sumo_apf.sim.episode import run_episode
 from sumo_apf.sim.run_info import write_run_info
-from sumo_apf.io.scenario import MAX_SEED, check_one_line, is_valid_key, load_scenario
 
 #: Documented bounds of a sweep (README, "Failures: what is guaranteed"): outside them, exit 2.
 MAX_SEEDS = 10_000  # seeds per axis point
@@ -371,7 +370,7 @@ def _stream(pool: Executor, name: str, keys: Sequence[str],
 
 def episode_columns(axis_keys: Sequence[str]) -> list[str]:
     """episodes.csv's header: one column per axis, then ``seed``, then the rest of
-    METRICS_COLUMNS (CONTRACT.md)."""
+    METRICS_COLUMNS (docs/file-formats.md)."""
     return [*axis_keys, "seed", *(c for c in METRICS_COLUMNS if c != "seed")]
 
 

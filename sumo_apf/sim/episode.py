@@ -19,8 +19,7 @@ import numpy as np
 from sumo_apf.analysis import footprint, metrics
 from sumo_apf.io import report
 from sumo_apf.io.scenario import Scenario, resolve_actors
-from sumo_apf.sim.bridge import (SUMO_OUTPUT_FILES, BridgeConfig, SumoBridge, SumoError,
-                                  SumoOutputs, VehicleSpec)
+from sumo_apf.sim.bridge import SUMO_OUTPUT_FILES, BridgeConfig, SumoBridge, SumoError, SumoOutputs, VehicleSpec
 from sumo_apf.sim.drivers import Decision, make_driver
 from sumo_apf.sim.gui_view import GuiView
 from sumo_apf.sim.network import load_network
@@ -68,7 +67,9 @@ class _Recorder:
         self.n = 0
         self.cols = {c: np.full(n_steps, np.nan) for c in report.TRAJECTORY_COLUMNS
                      if c not in report.TRAJECTORY_TEXT_COLUMNS}
-        self.text: dict[str, list[str]] = {c: [] for c in report.TRAJECTORY_TEXT_COLUMNS}
+        self.text: dict[str, list[str]] = {c: [] for c in report.TRAJECTORY_TEXT_COLUMNS
+                                           if c not in ("plan_x_m", "plan_y_m")}
+        self.paths: list[tuple[np.ndarray | None, np.ndarray | None]] = []  # the plans' X, Y
         self.safety = {"leader_speed_mps": np.full(n_steps, np.nan),
                        "n_vehicles": np.full(n_steps, np.nan),
                        "contact_speed_mps": np.full(n_steps, np.nan),
@@ -101,8 +102,7 @@ class _Recorder:
         text["mpc_status"].append(d.mpc_status)
         text["manoeuvre"].append(d.manoeuvre)
         text["focus_id"].append(d.focus_id)
-        text["plan_x_m"].append(_points(d.path_x_m))
-        text["plan_y_m"].append(_points(d.path_y_m))
+        self.paths.append((d.path_x_m, d.path_y_m))
         self.n += 1
 
     def add_actors(self, t: float, ego: EgoState, vehicles: tuple[VehicleRow, ...]) -> None:
@@ -124,11 +124,15 @@ class _Recorder:
         table["jerk_mps3"] = jerk
         table["lane_index"] = table["lane_index"].astype(int)
         table.update({c: v[:n] for c, v in self.text.items()})
+        kept = self.keep_actors  # the path's text only where the tables are written
+        table["plan_x_m"] = [_points(x) if kept else "" for x, _ in self.paths[:n]]
+        table["plan_y_m"] = [_points(y) if kept else "" for _, y in self.paths[:n]]
         return table
 
     def actors(self) -> dict[str, Any]:
         """The actors table (column -> values)."""
-        cols = list(zip(*self.actor_rows)) if self.actor_rows else [[] for _ in report.ACTORS_COLUMNS]
+        cols: list[Any] = (list(zip(*self.actor_rows)) if self.actor_rows
+                           else [[] for _ in report.ACTORS_COLUMNS])
         return dict(zip(report.ACTORS_COLUMNS, cols))
 
 
@@ -174,7 +178,6 @@ def simulate(scenario: Scenario, seed: int, keep_tables: bool = True,
     net = load_network()
     road = net.road
     vp = params.vehicle
-    centre_ahead_m = vp.centre_ahead_of_cg_m
     watch = Stopwatch(profile_s)
     rec = _Recorder(scenario.n_steps, keep_tables, params.metrics.actors_radius_m)
     error, ssm_ttc = None, None
@@ -203,10 +206,8 @@ def simulate(scenario: Scenario, seed: int, keep_tables: bool = True,
                 xs, ys, yaws, lens, wids = (seen.x_m, seen.y_m, seen.yaw_rad, seen.length_m,
                                             seen.width_m)
                 speeds = np.hypot(seen.vx_mps, seen.vy_mps)
-                c, s = math.cos(ego.yaw_rad), math.sin(ego.yaw_rad)
-                ego_box = (ego.x_m + centre_ahead_m * c, ego.y_m + centre_ahead_m * s,
-                           ego.yaw_rad, vp.length_m, vp.width_m)
-                others = (xs, ys, yaws, lens, wids)
+                ego_box = footprint.ego_footprint(ego.x_m, ego.y_m, ego.yaw_rad, vp)
+                others = footprint.Rect(xs, ys, yaws, lens, wids)
                 gaps = footprint.distance(ego_box, others) if len(xs) else np.array([math.inf])
                 min_gap = float(gaps.min())
                 hit = min_gap == 0.0  # distance is 0 exactly where the footprints overlap
@@ -223,7 +224,7 @@ def simulate(scenario: Scenario, seed: int, keep_tables: bool = True,
                 rec.safety["edge_margin_m"][k] = float(metrics.edge_margin_m(
                     ego_box[1], ego_box[2], vp.length_m, vp.width_m, road.y_right_m,
                     road.y_left_m))
-                lead_gap, lead_speed = metrics.leader(*ego_box, xs, ys, yaws, lens, wids, speeds)
+                lead_gap, lead_speed = metrics.leader(ego_box, others, speeds)
                 rec.cols["min_gap_m"][k] = min_gap
                 rec.cols["leader_gap_m"][k] = lead_gap
                 rec.safety["leader_speed_mps"][k] = lead_speed
@@ -280,6 +281,15 @@ def _contact_since(before: tuple[tuple, dict[str, int], tuple], ego_box: tuple,
         return False
     i0 = np.array([ids0[v] for v in common])
     i1 = np.array([ids[v] for v in common])
+    # Nobody can have touched the ego if every centre ends farther from the ego's than both
+    # half-diagonals plus both displacements (each footprint stays in its circle; the centres
+    # move linearly): then the sampled test is skipped, with the same (False) answer.
+    x0, y0, x1, y1 = others0[0][i0], others0[1][i0], others[0][i1], others[1][i1]
+    reach = (0.5 * np.hypot(others[3][i1], others[4][i1]) + np.hypot(x1 - x0, y1 - y0)
+             + 0.5 * math.hypot(ego_box[3], ego_box[4])
+             + math.hypot(ego_box[0] - box0[0], ego_box[1] - box0[1]))
+    if not (np.hypot(x1 - ego_box[0], y1 - ego_box[1]) <= reach).any():
+        return False
     return bool(footprint.swept_contact(box0, ego_box, tuple(a[i0] for a in others0),
                                         tuple(a[i1] for a in others), resolution_m).any())
 
@@ -369,12 +379,14 @@ def write_outputs(out_dir: Path, result: EpisodeResult, plots: bool, scenario: S
     """trajectory.csv, actors.csv, metrics.csv, run_info.csv and the figures, staged and then put
     in ``out_dir`` as a set (report.commit_outputs) with the staged files named in ``keep`` (SUMO's
     own outputs): an earlier run's figures do not outlive it."""
+    if result.trajectory is None or result.actors is None:
+        raise ValueError("write_outputs: the result was simulated without its tables")
     staging = report.begin_outputs(out_dir, keep=keep)
     write_run_info(staging, **(run_info or {}))
     report.write_csv(staging / "trajectory.csv", report.TRAJECTORY_COLUMNS, result.trajectory)
     report.write_csv(staging / "actors.csv", report.ACTORS_COLUMNS, result.actors)
     report.write_csv(staging / "metrics.csv", metrics.METRICS_COLUMNS, [result.row])
-    if plots and result.trajectory and len(result.trajectory["time_s"]):
+    if plots and len(result.trajectory["time_s"]):
         from sumo_apf.analysis import plots as figures
         figures.plot_episode(staging, result.trajectory, result.actors, load_network().road,
                              scenario.params.vehicle)
