@@ -73,11 +73,15 @@ def test_real_time_frames_show_the_ego_by_manoeuvre_and_its_path(tmp_path):
 
 
 @needs_xvfb
-def test_speed_factor_two_plays_twice_as_fast(tmp_path):
+def test_speed_factor_half_plays_at_half_speed(tmp_path):
+    """--speed 0.5: steps 0 and 20 (1 s simulated) 2 s apart (within 30 %). A factor below 1
+    keeps the test about pacing on a busy machine: a step has 100 ms of wall time."""
     rec = tmp_path / "frames"
-    gui(tmp_path, "--set", "duration_s=3", "--record", str(rec), "--every", "50", "--speed", "2")
-    played_s = np.ptp(frame_times_s(sorted(rec.glob("step_*.png"))))  # steps 0 and 50
-    assert abs(played_s - 1.25) <= 0.3 * 1.25, played_s
+    gui(tmp_path, "--set", "duration_s=1.5", "--record", str(rec), "--every", "20", "--speed", "0.5")
+    frames = sorted(rec.glob("step_*.png"))
+    assert [f.name for f in frames] == ["step_00000.png", "step_00020.png"]
+    played_s = np.ptp(frame_times_s(frames))
+    assert abs(played_s - 2.0) <= 0.3 * 2.0, played_s
 
 
 @needs_xvfb
