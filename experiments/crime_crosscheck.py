@@ -11,8 +11,9 @@ use, so it lives in its own environment, which needs only numpy besides CriMe:
 Per step with a leader (our definition): CriMe's headway (HW) against our gap; CriMe's TTC of
 that vehicle (CriMe: headway along the lane's curvilinear frame over the closing speed while
 closing with accelerations within 0.1 m/s^2 of each other, else a constant-acceleration TTC, so
-only the former steps are compared), CriMe's headway in our DRAC formula (CriMe's ALongReq returns 0 whenever a vehicle's orientation relative
-to the lane is exactly 0, which every constant actor has, so it is printed but not compared), and
+only the former steps are compared), CriMe's headway in our DRAC formula (CriMe's ALongReq
+returns 0 whenever a vehicle's orientation relative to the lane is exactly 0, which every constant
+actor has, so it is printed but not compared), and
 CriMe's PET of every vehicle (defined at intersections only; inf on our road). Prints one line
 per run and the worst differences; exit 1 where a difference exceeds the stated tolerance.
 """
@@ -23,8 +24,6 @@ import math
 import sys
 import warnings
 from pathlib import Path
-
-import numpy as np
 
 TTC_TOL_S = 0.01   # CriMe rounds TTC to 0.01 s ...
 TTC_REL = 0.02     # ... and 2 %: CriMe projects |v| by the heading, we take the X component of

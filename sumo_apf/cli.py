@@ -238,8 +238,9 @@ def _cmd_export(args: argparse.Namespace) -> int:
     from sumo_apf.sim.network import load_network
 
     try:
-        from sumo_apf.io.commonroad_export import export_commonroad
         import commonroad  # noqa: F401 - the optional extra
+
+        from sumo_apf.io.commonroad_export import export_commonroad
     except ImportError:
         print("sumo-apf: error: export commonroad needs commonroad-io: "
               "pip install 'sumo-apf[commonroad]'", file=sys.stderr)

@@ -26,8 +26,9 @@ Measures (references in docs/metrics.md):
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, fields
-from typing import Any, Mapping
+from typing import Any
 
 import numpy as np
 
@@ -287,7 +288,7 @@ def lane_change_pets(ego: EgoMotion, others: OthersTrack) -> list[LaneChangePet]
     n = len(ego)
     t = ego.time_s
     ego_rect = (ego.x_m, ego.y_m, ego.yaw_rad, ego.length_m, ego.width_m)
-    tracks: dict[str, dict[str, np.ndarray]] = {}
+    tracks: dict[str, dict[str, Any]] = {}
     order = np.lexsort((others.step, others.id.astype(str)))
     ids = others.id[order].astype(str)
     for vid in np.unique(ids):

@@ -130,11 +130,11 @@ class _Recorder:
     def others(self) -> conflicts.OthersTrack:
         """Every vehicle sensed, one row per vehicle and recorded step."""
         rows = [r for r in self.vehicle_rows if r[0] < self.n]
-        cols = list(zip(*rows)) if rows else [[] for _ in range(9)]
-        step, vid, x, y, yaw, speed, lane, length, width = cols
-        return conflicts.OthersTrack(step=step, id=np.array(vid, dtype=object), x_m=x, y_m=y,
-                                     yaw_rad=yaw, speed_mps=speed, lane_index=lane,
-                                     length_m=length, width_m=width)
+        cols: list[Any] = list(zip(*rows)) if rows else [() for _ in range(9)]
+        step, vid, x, y, yaw, speed, lane, length, width = (np.array(c) for c in cols)
+        return conflicts.OthersTrack(step=step, id=vid, x_m=x, y_m=y, yaw_rad=yaw,
+                                     speed_mps=speed, lane_index=lane, length_m=length,
+                                     width_m=width)
 
     def actors(self, others: conflicts.OthersTrack) -> dict[str, Any]:
         """The actors table (column -> values): the vehicles within the radius of the ego's CG."""

@@ -8,7 +8,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
 from commonroad.common.file_reader import CommonRoadFileReader  # the [commonroad] extra
 
 from sumo_apf.analysis import conflicts
@@ -94,8 +93,8 @@ def test_ttc_and_drac_agree_with_a_shapely_oracle(exported):
 
 def test_pet_agrees_with_a_shapely_oracle(exported):
     """The ego's lane changes: the conflict area is its polygon at the first step its lane index
-    (that of its centre of gravity) is the new lane; PET from the steps where each polygon intersects it (the other counted in
-    the target lane only)."""
+    (that of its centre of gravity) is the new lane; PET from the steps where each polygon
+    intersects it (the other counted in the target lane only)."""
     out, row, sc, _ = exported
     ids = {r["id"]: int(r["commonroad_id"]) for r in _rows(out / "commonroad_ids.csv")}
     traj = _rows(out / "trajectory.csv")
