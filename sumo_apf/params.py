@@ -49,6 +49,13 @@ class SafetyParams:
                                   "L = 0') refuses the lane change whatever the gap. 0: the gap is "
                                   "tested against the braking branch of (3)/(6) instead, so a far car "
                                   "at about the ego's speed does not block an overtake")
+    lc_requires_gain: int = _p(1, "-", "0/1", "(1)-(7)", 0, 1,
+                               doc="beyond the paper (the incentive criterion of MOBIL, Kesting, "
+                                   "Treiber & Helbing 2007): a lane change away from the home lane "
+                                   "is taken only where the target lane's front vehicle leaves more "
+                                   "time than the kept lane's leader (gap over the closing speed at "
+                                   "the desired speed); 0: the paper's spacing test alone, which "
+                                   "also changes into a lane blocked as badly")
 
 
 @dataclass(frozen=True)

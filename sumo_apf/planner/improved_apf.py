@@ -39,7 +39,7 @@ from sumo_apf.planner.decision import (
     next_state,
     target_speed_mps,
 )
-from sumo_apf.planner.lane_check import NO_LANE, LaneSpacing, lane_spacing
+from sumo_apf.planner.lane_check import NO_LANE, LaneSpacing, gains_time, lane_spacing
 from sumo_apf.planner.obstacles import ObstacleArrays, bumper_gaps_m, lateral_overlap, touched_ahead
 from sumo_apf.planner.path import PathLimits, drivable_band_m, roll_out, speed_profile
 from sumo_apf.planner.plan import LC, LK, Plan
@@ -108,6 +108,11 @@ class ImprovedApfPlanner:
         road, ego, v_d = snap.road, snap.ego, snap.desired_speed_mps
         lane = candidate_lane(state, snap.home_lane, road.n_lanes)
         spacing = self._spacing(obs, lane, snap)
+        leaving_home = state.mode == LK and state.lane == snap.home_lane and lane is not None \
+            and lane != snap.home_lane
+        if leaving_home and self._p.safety.lc_requires_gain and spacing.feasible \
+                and not gains_time(obs, state.lane, lane, road, ego.x_m, v_d):
+            spacing = dataclasses.replace(spacing, feasible=False)    # MOBIL's incentive criterion
         now = self._terms_now(obs, snap, spacing.s_steer_m)
         leader = self._leader(obs, state.lane, snap)
         in_range = near = False

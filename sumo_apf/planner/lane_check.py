@@ -11,6 +11,8 @@ Documented choices:
 - |Delta L| <= d_0 counts as Delta L = 0: the paper's reading refuses the lane change
   (``safety.dl_zero_refuses = 1``); by default the spacing is then the braking branch of (3)/(6)
   and the actual gap decides (see :mod:`sumo_apf.planner.safety_distance`).
+- Beyond the paper (``safety.lc_requires_gain``, MOBIL's incentive criterion): leaving the home
+  lane must gain time, see :func:`gains_time`.
 """
 from __future__ import annotations
 
@@ -64,3 +66,25 @@ def lane_spacing(obs: ObstacleArrays, lane: int, road: Road, ego_x_m: float, ego
         gap_r = ego_x_m - float(obs.x_m[rear])
         ok_r = safety.spacing_satisfied(gap_r, s_r, dl1, p)                        # eq (1)
     return LaneSpacing(s_r, s_f, gap_r, gap_f, ok_f and ok_r)
+
+
+def closing_time_s(gap_m: float, speed_mps: float, lead_speed_mps: float) -> float:
+    """The time to close a gap at a constant speed on a constant-speed lead (inf when not closing
+    or without a lead, ``gap_m`` = inf)."""
+    closing = speed_mps - lead_speed_mps
+    return gap_m / closing if closing > 0.0 else math.inf
+
+
+def gains_time(obs: ObstacleArrays, kept_lane: int, lane: int, road: Road, ego_x_m: float,
+               desired_speed_mps: float) -> bool:
+    """Whether a lane change into ``lane`` gains time over staying in ``kept_lane``: the target
+    lane's front vehicle is reached later, at the desired speed, than the kept lane's leader
+    (centre gaps, as the spacing test). A lane as blocked as the ego's (a stationary car level with
+    the one ahead) gains nothing."""
+    def time_to_front(in_lane: int) -> float:
+        front, _ = obs.neighbours(in_lane, road, ego_x_m)
+        if front is None:
+            return math.inf
+        return closing_time_s(float(obs.x_m[front]) - ego_x_m, desired_speed_mps,
+                              float(obs.vx_mps[front]))
+    return time_to_front(lane) > time_to_front(kept_lane)
