@@ -6,7 +6,7 @@ import math
 import pytest
 
 from sumo_apf.params import Params
-from sumo_apf.planner.lane_check import lane_spacing
+from sumo_apf.planner.lane_check import closing_time_s, gains_time, lane_spacing
 from sumo_apf.planner.obstacles import ObstacleArrays
 from sumo_apf.snapshot import Obstacle, Road
 
@@ -81,3 +81,18 @@ def test_both_neighbours_must_pass():
 def test_a_vehicle_straddling_the_marking_counts_in_the_lane():
     straddling = Obstacle("c", 10.0, 0.5, 18.0, 0.0, 4.5, 1.8, 1270.0)  # footprint y in [-0.4, 1.4]
     assert check([straddling]).gap_f_m == pytest.approx(10.0)
+
+
+def test_a_lane_gains_time_only_where_its_front_car_is_reached_later():
+    ob = car(50.0, 0, 0.0)
+    at = lambda *cars: gains_time(ObstacleArrays.of(tuple(cars)), 0, 1, ROAD, 0.0, 20.0)  # noqa: E731
+    assert at(ob)                                   # empty left lane: inf > 50 / 20 = 2.5 s
+    assert not at(ob, car(50.0, 1, 0.0))            # level stationary car: 2.5 s, no gain
+    assert at(ob, car(20.0, 1, 18.0))               # Scenario 3's F: 20 / 2 = 10 s > 2.5 s
+    assert not at(ob, car(40.0, 1, 0.0))            # nearer and stationary: 2 s < 2.5 s
+
+
+def test_closing_time_is_infinite_when_not_closing():
+    assert closing_time_s(30.0, 20.0, 10.0) == 3.0
+    assert math.isinf(closing_time_s(30.0, 10.0, 10.0))
+    assert math.isinf(closing_time_s(math.inf, 20.0, 0.0))
