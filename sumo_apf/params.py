@@ -49,6 +49,13 @@ class SafetyParams:
                                   "L = 0') refuses the lane change whatever the gap. 0: the gap is "
                                   "tested against the braking branch of (3)/(6) instead, so a far car "
                                   "at about the ego's speed does not block an overtake")
+    lc_requires_gain: int = _p(1, "-", "0/1", "(1)-(7)", 0, 1,
+                               doc="beyond the paper (the incentive criterion of MOBIL, Kesting, "
+                                   "Treiber & Helbing 2007): a lane change away from the home lane "
+                                   "is taken only where the target lane's front vehicle leaves more "
+                                   "time than the kept lane's leader (gap over the closing speed at "
+                                   "the desired speed); 0: the paper's spacing test alone, which "
+                                   "also changes into a lane blocked as badly")
 
 
 @dataclass(frozen=True)
@@ -248,6 +255,15 @@ class MetricsParams:
                                 doc="TET/TIT threshold (Minderhoud & Bovy 2001)")
     actors_radius_m: float = _p(200.0, "-", "m", "-", 0.0, 3000.0, True,
                                 doc="actors.csv keeps vehicles within this distance of the ego")
+    lat_gap_threshold_m: float = _p(0.6, "-", "m", "events", 0.0, 10.0,
+                                    doc="events.csv: a lateral gap below this is a near miss "
+                                        "(SUMO's default minGapLat)")
+    pet_threshold_s: float = _p(2.0, "PET*", "s", "events", 0.0, 60.0,
+                                doc="events.csv: a PET at or below this is a near miss (SUMO SSM "
+                                    "device's default)")
+    tet_all_conflicts: int = _p(0, "-", "-", "TET/TIT", 0, 1,
+                                doc="1: tet_s/tit_s2 over the ego's TTC to any vehicle (front, "
+                                    "rear, 2-D); 0: the leader's only (the contract)")
     contact_resolution_m: float = _p(0.05, "-", "m", "-", 0.0, 1.0,
                                      doc="contact between steps: both footprints sampled every "
                                          "this much relative motion (a car passed through in one "
@@ -261,6 +277,11 @@ class SimParams:
     lateral_resolution_m: float = _p(0.375, "-", "m", "-", 0.01, 3.75, True,
                                      doc="sublane width (divides the 3.75 m lane)")
     context_range_m: float = _p(200.0, "-", "m", "-", 1.0, 3000.0, doc="subscription radius")
+    ego_lateral_margin_m: float = _p(
+        0.6, "-", "m", "-", 0.0, 2.0,
+        doc="our ego is this much wider on each side in SUMO, so SL2015's drivers, which keep "
+            "clear only of the sublanes a vehicle occupies, pass it no closer (SL2015's default "
+            "minGapLat); 0: its true width")
 
 
 @dataclass(frozen=True)

@@ -16,7 +16,7 @@ from typing import Any
 
 import numpy as np
 
-from sumo_apf.analysis import footprint, metrics
+from sumo_apf.analysis import conflicts, footprint, metrics
 from sumo_apf.io import report
 from sumo_apf.io.scenario import Scenario, resolve_actors
 from sumo_apf.sim.bridge import SUMO_OUTPUT_FILES, BridgeConfig, SumoBridge, SumoError, SumoOutputs, VehicleSpec
@@ -53,6 +53,7 @@ class EpisodeResult:
     row: dict[str, Any]
     trajectory: dict[str, Any] | None = None
     actors: dict[str, Any] | None = None
+    events: list[dict[str, Any]] | None = None
 
 
 def _points(values: np.ndarray | None) -> str:
@@ -63,7 +64,7 @@ def _points(values: np.ndarray | None) -> str:
 class _Recorder:
     """Preallocated per-step arrays of the trajectory and the safety inputs of the metrics."""
 
-    def __init__(self, n_steps: int, keep_actors: bool, actors_radius_m: float) -> None:
+    def __init__(self, n_steps: int, keep_tables: bool, actors_radius_m: float) -> None:
         self.n = 0
         self.cols = {c: np.full(n_steps, np.nan) for c in report.TRAJECTORY_COLUMNS
                      if c not in report.TRAJECTORY_TEXT_COLUMNS}
@@ -75,9 +76,9 @@ class _Recorder:
                        "contact_speed_mps": np.full(n_steps, np.nan),
                        "edge_margin_m": np.full(n_steps, np.nan)}
         self.collided = np.zeros(n_steps, dtype=bool)
-        self.keep_actors = keep_actors
+        self.keep_tables = keep_tables
         self.actors_radius_m = actors_radius_m
-        self.actor_rows: list[tuple] = []
+        self.vehicle_rows: list[tuple] = []  # (step, VehicleRow) of every vehicle sensed
 
     def add(self, t: float, ego: EgoState, d: Decision, lane: int) -> None:
         """One trajectory row (the state at t and what the driver did)."""
@@ -105,13 +106,10 @@ class _Recorder:
         self.paths.append((d.path_x_m, d.path_y_m))
         self.n += 1
 
-    def add_actors(self, t: float, ego: EgoState, vehicles: tuple[VehicleRow, ...]) -> None:
-        """actors.csv rows of the vehicles within the radius of the ego."""
-        if not self.keep_actors:
-            return
-        for vid, x, y, yaw, speed, lane, length, width in vehicles:
-            if math.hypot(x - ego.x_m, y - ego.y_m) <= self.actors_radius_m:
-                self.actor_rows.append((t, vid, x, y, math.degrees(yaw), speed, lane, length, width))
+    def add_vehicles(self, vehicles: tuple[VehicleRow, ...]) -> None:
+        """The vehicles sensed at this step (before :meth:`add`), for the conflicts and actors.csv."""
+        k = self.n
+        self.vehicle_rows.extend((k, *v) for v in vehicles)
 
     def trajectory(self) -> dict[str, Any]:
         """The trajectory table (column -> values), jerk from the recorded ax."""
@@ -124,16 +122,29 @@ class _Recorder:
         table["jerk_mps3"] = jerk
         table["lane_index"] = table["lane_index"].astype(int)
         table.update({c: v[:n] for c, v in self.text.items()})
-        kept = self.keep_actors  # the path's text only where the tables are written
+        kept = self.keep_tables  # the path's text only where the tables are written
         table["plan_x_m"] = [_points(x) if kept else "" for x, _ in self.paths[:n]]
         table["plan_y_m"] = [_points(y) if kept else "" for _, y in self.paths[:n]]
         return table
 
-    def actors(self) -> dict[str, Any]:
-        """The actors table (column -> values)."""
-        cols: list[Any] = (list(zip(*self.actor_rows)) if self.actor_rows
-                           else [[] for _ in report.ACTORS_COLUMNS])
-        return dict(zip(report.ACTORS_COLUMNS, cols))
+    def others(self) -> conflicts.OthersTrack:
+        """Every vehicle sensed, one row per vehicle and recorded step."""
+        rows = [r for r in self.vehicle_rows if r[0] < self.n]
+        cols: list[Any] = list(zip(*rows)) if rows else [() for _ in range(9)]
+        step, vid, x, y, yaw, speed, lane, length, width = (np.array(c) for c in cols)
+        return conflicts.OthersTrack(step=step, id=vid, x_m=x, y_m=y, yaw_rad=yaw,
+                                     speed_mps=speed, lane_index=lane, length_m=length,
+                                     width_m=width)
+
+    def actors(self, others: conflicts.OthersTrack) -> dict[str, Any]:
+        """The actors table (column -> values): the vehicles within the radius of the ego's CG."""
+        ex, ey = self.cols["x_m"][others.step], self.cols["y_m"][others.step]
+        near = np.hypot(others.x_m - ex, others.y_m - ey) <= self.actors_radius_m
+        table = {"time_s": self.cols["time_s"][others.step], "x_m": others.x_m,
+                 "y_m": others.y_m, "yaw_deg": np.degrees(others.yaw_rad),
+                 "speed_mps": others.speed_mps, "lane_index": others.lane_index,
+                 "length_m": others.length_m, "width_m": others.width_m, "id": others.id}
+        return {c: table[c][near] for c in report.ACTORS_COLUMNS}
 
 
 def run_episode(scenario: Scenario, seed: int, out_dir: Path | None = None, plots: bool = False,
@@ -248,8 +259,8 @@ def simulate(scenario: Scenario, seed: int, keep_tables: bool = True,
                         script.before_step(bridge, t)
                     bridge.step()
                     watch.lap("sumo_step")
+                rec.add_vehicles(sensed.vehicles)
                 rec.add(t, ego, decision, road.lane_of(ego.y_m))
-                rec.add_actors(t, ego, sensed.vehicles if keep_tables else ())
                 watch.lap("record")
                 if hit:  # the episode ends; episode_row reports status "collision"
                     break
@@ -346,7 +357,10 @@ def _result(scenario: Scenario, seed: int, rec: _Recorder, error: str | None,
             keep_tables: bool) -> EpisodeResult:
     """The metrics row (and tables) of a finished loop; ``error`` set: the loop failed."""
     vp = scenario.params.vehicle
+    mp = scenario.params.metrics
     traj = rec.trajectory()
+    others = rec.others()
+    events: list[dict[str, Any]] = []
     if error is not None:
         row = metrics.error_row(scenario.name, scenario.planner_kind, seed, error)
         row.update(ego_length_m=vp.length_m, ego_width_m=vp.width_m, sim_time_s=rec.n * dt,
@@ -364,19 +378,28 @@ def _result(scenario: Scenario, seed: int, rec: _Recorder, error: str | None,
             n_vehicles=rec.safety["n_vehicles"][:n], ssm_min_ttc_s=ssm_ttc,
             ax_mps2=traj["ax_mps2"], contact_speed_mps=rec.safety["contact_speed_mps"][:n],
             edge_margin_m=rec.safety["edge_margin_m"][:n])
-        found = metrics.episode_metrics(track, dt, scenario.params.metrics.ttc_threshold_s,
-                                        road_length_m, n_lanes)
+        found = metrics.episode_metrics(track, dt, mp.ttc_threshold_s, road_length_m, n_lanes)
         found.update(metrics.extra_metrics(track))
+        ego = conflicts.EgoMotion.from_trajectory(traj, vp.length_m, vp.width_m,
+                                                  vp.centre_ahead_of_cg_m)
+        series = conflicts.conflict_series(ego, others)
+        events = conflicts.near_miss_events(ego, others, series, conflicts.Thresholds(
+            mp.ttc_threshold_s, mp.lat_gap_threshold_m, mp.pet_threshold_s))
+        found.update(conflicts.conflict_metrics(series, len(events)))
+        if mp.tet_all_conflicts:  # TET/TIT over the ego's TTC to any vehicle
+            ttc_any = conflicts.all_conflicts_ttc(series)
+            found["tet_s"] = metrics.tet(ttc_any, dt, mp.ttc_threshold_s)
+            found["tit_s2"] = metrics.tit(ttc_any, dt, mp.ttc_threshold_s)
         row = metrics.episode_row(scenario.name, scenario.planner_kind, seed, found, vp.length_m,
                                   vp.width_m, rec.n * dt, wall_s)
     if not keep_tables:
         return EpisodeResult(row=row)
-    return EpisodeResult(row=row, trajectory=traj, actors=rec.actors())
+    return EpisodeResult(row=row, trajectory=traj, actors=rec.actors(others), events=events)
 
 
 def write_outputs(out_dir: Path, result: EpisodeResult, plots: bool, scenario: Scenario,
                   keep: tuple[str, ...] = (), run_info: dict[str, Any] | None = None) -> list[Path]:
-    """trajectory.csv, actors.csv, metrics.csv, run_info.csv and the figures, staged and then put
+    """trajectory.csv, actors.csv, events.csv, metrics.csv, run_info.csv and the figures, staged and then put
     in ``out_dir`` as a set (report.commit_outputs) with the staged files named in ``keep`` (SUMO's
     own outputs): an earlier run's figures do not outlive it."""
     if result.trajectory is None or result.actors is None:
@@ -385,6 +408,7 @@ def write_outputs(out_dir: Path, result: EpisodeResult, plots: bool, scenario: S
     write_run_info(staging, **(run_info or {}))
     report.write_csv(staging / "trajectory.csv", report.TRAJECTORY_COLUMNS, result.trajectory)
     report.write_csv(staging / "actors.csv", report.ACTORS_COLUMNS, result.actors)
+    report.write_csv(staging / "events.csv", conflicts.EVENT_COLUMNS, result.events or [])
     report.write_csv(staging / "metrics.csv", metrics.METRICS_COLUMNS, [result.row])
     if plots and len(result.trajectory["time_s"]):
         from sumo_apf.analysis import plots as figures
