@@ -108,10 +108,9 @@ class ImprovedApfPlanner:
         road, ego, v_d = snap.road, snap.ego, snap.desired_speed_mps
         lane = candidate_lane(state, snap.home_lane, road.n_lanes)
         spacing = self._spacing(obs, lane, snap)
-        leaving_home = state.mode == LK and state.lane == snap.home_lane and lane is not None \
-            and lane != snap.home_lane
-        if leaving_home and self._p.safety.lc_requires_gain and spacing.feasible \
-                and not gains_time(obs, state.lane, lane, road, ego.x_m, v_d):
+        leaving_home = state.mode == LK and state.lane == snap.home_lane != lane
+        if lane is not None and leaving_home and self._p.safety.lc_requires_gain \
+                and spacing.feasible and not gains_time(obs, state.lane, lane, road, ego.x_m, v_d):
             spacing = dataclasses.replace(spacing, feasible=False)    # MOBIL's incentive criterion
         now = self._terms_now(obs, snap, spacing.s_steer_m)
         leader = self._leader(obs, state.lane, snap)
