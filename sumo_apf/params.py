@@ -263,7 +263,7 @@ class MetricsParams:
                                     "device's default)")
     tet_all_conflicts: int = _p(0, "-", "-", "TET/TIT", 0, 1,
                                 doc="1: tet_s/tit_s2 over the ego's TTC to any vehicle (front, "
-                                    "rear, 2-D); 0: the leader's only (the contract)")
+                                    "rear, 2-D); 0: the leader's only (metrics.py's leader)")
     contact_resolution_m: float = _p(0.05, "-", "m", "-", 0.0, 1.0,
                                      doc="contact between steps: both footprints sampled every "
                                          "this much relative motion (a car passed through in one "

@@ -5,7 +5,7 @@ The road runs along +X (the bundled straight road); "along the road" is X, "acro
 in :mod:`sumo_apf.analysis.metrics`. Per step and vehicle (one *row*), the vehicle is
 
 - ``front`` / ``rear`` of the ego where the Y extents of the two footprints' bounding boxes
-  overlap and its centre is ahead / behind (the leader and follower relations of the contract),
+  overlap and its centre is ahead / behind (the leader and follower relations of metrics.py),
 - else ``left`` / ``right`` by the sign of its Y offset.
 
 Measures (references in docs/metrics.md):
@@ -34,7 +34,7 @@ import numpy as np
 
 from sumo_apf.analysis import footprint
 
-#: metrics.csv / episodes.csv: the conflict columns, after the contract's columns
+#: metrics.csv / episodes.csv: the conflict columns, after the standard ones
 CONFLICT_METRICS: tuple[str, ...] = (
     "min_ttc_rear_s", "min_ttc_2d_s", "min_lat_gap_m", "min_pet_s", "n_events")
 #: events.csv, one row per near miss

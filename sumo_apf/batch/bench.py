@@ -1,7 +1,7 @@
 """``sumo-apf bench``: what the co-simulation costs, measured against SUMO itself (the
 bench.csv figures of docs/file-formats.md), plus a per-component profile of one step.
 
-- closed loop vs bare SUMO: the bench scenario (random_overtake) at 1200 veh/h/lane (the contract's
+- closed loop vs bare SUMO: the bench scenario (random_overtake) at 1200 veh/h/lane (the required
   figures) and at 300, with our stack and with ``planner.kind = "sumo"``, same seed, interleaved
   (closed, bare, closed, bare, ...) so drift of the machine's speed hits both alike; per-step
   time = loop time / steps, medians; the per-component profile of both densities.
@@ -41,7 +41,7 @@ BENCH_SCENARIO = data_file("bench_overtake.toml")
 BENCH_COLUMNS = ("figure", "value", "unit", "note")
 COMPONENTS = ("sense", "safety", "planner", "mpc", "fuzzy_pid", "record", "dynamics", "sumo_step")
 STACK = ("planner", "mpc", "fuzzy_pid", "dynamics")  # our stack: what the ego costs beyond SUMO
-DENSITIES_VPH = (1200, 300)  # veh/h/lane of the closed-loop comparison (1200: the contract's)
+DENSITIES_VPH = (1200, 300)  # veh/h/lane of the closed-loop comparison (1200: the required figures')
 SWEEP_DENSITIES_VPH = (300, 600, 900, 1200)  # the density sweep's axis (experiments/sweeps)
 SWEEP_PLANNERS = ("improved_apf", "classic_apf", "sumo")
 
