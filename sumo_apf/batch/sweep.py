@@ -49,7 +49,7 @@ from sumo_apf.batch.executors import DEFAULT_TIMEOUT_S, EXECUTOR_KINDS, Executor
 from sumo_apf.errors import InputError
 from sumo_apf.io import fingerprint, report
 from sumo_apf.io.scenario import MAX_SEED, check_one_line, is_valid_key, load_scenario
-from sumo_apf.io.toml_compat import tomllib
+from sumo_apf.io.toml_compat import read_toml_file
 from sumo_apf.sim.episode import run_episode
 from sumo_apf.sim.run_info import write_run_info
 
@@ -203,14 +203,7 @@ def _executor(path: Path, raw: Any) -> ExecutorSpec:
 def load_sweep(path: Path) -> Sweep:
     """Read and validate a sweep file, loading the scenario at every axis point."""
     path = Path(path)
-    try:
-        data = tomllib.loads(path.read_text(encoding="utf-8-sig"))  # a UTF-8 BOM is allowed
-    except FileNotFoundError:
-        raise InputError(f"{path}: sweep file not found") from None
-    except IsADirectoryError:
-        raise InputError(f"{path}: is a directory, not a sweep file") from None
-    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError) as e:
-        raise InputError(f"{path}: cannot read the sweep file: {e}") from None
+    data = read_toml_file(path, "sweep")
     unknown = sorted(set(data) - set(SWEEP_KEYS))
     if unknown:
         raise InputError(f"{path}: unknown key \"{unknown[0]}\" (known: {', '.join(SWEEP_KEYS)})")

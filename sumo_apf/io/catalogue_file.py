@@ -48,7 +48,7 @@ from typing import Any
 
 from sumo_apf.errors import InputError
 from sumo_apf.io.scenario import apply_overrides, is_valid_key, parse_scenario
-from sumo_apf.io.toml_compat import tomllib
+from sumo_apf.io.toml_compat import read_toml_file
 from sumo_apf.sim.scripted_actors import displacement_time_s
 
 #: catalogue.csv's case-parameter columns, in order
@@ -169,12 +169,7 @@ def load_family(path: Path | str) -> Family:
     """Reads and validates a family file, building (and checking) every case's scenario."""
     path = Path(path)
     src = str(path)
-    try:
-        raw = tomllib.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise InputError(f"{src}: no such family file") from None
-    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError) as e:
-        raise InputError(f"{src}: cannot read the family file: {e}") from None
+    raw = read_toml_file(path, "family")
     unknown = sorted(set(raw) - set(_KEYS))
     if unknown:
         raise InputError(f"{src}: {unknown[0]}: unknown key (known: {', '.join(_KEYS)})")

@@ -22,7 +22,7 @@ from typing import Any
 import numpy as np
 
 from sumo_apf.errors import InputError
-from sumo_apf.io.toml_compat import tomllib
+from sumo_apf.io.toml_compat import read_toml_file
 from sumo_apf.params import ParamError, Params, build_params, is_param_key, known_keys
 from sumo_apf.sim.network import ACTOR_VTYPES, load_network, vtype_defaults
 from sumo_apf.sim.scripted_actors import LANE_CHANGE, MANEUVER_KINDS, SPEED, Maneuver, speed_at, speed_pieces
@@ -230,16 +230,7 @@ def load_scenario(path: Path | str, overrides: Mapping[str, Any] | None = None) 
     """Reads, overrides and validates a scenario file; InputError on any bad input."""
     path = Path(path)
     src = str(path)
-    try:
-        raw = tomllib.loads(path.read_text(encoding="utf-8-sig"))  # a UTF-8 BOM is allowed
-    except FileNotFoundError:
-        raise InputError(f"{src}: no such scenario file") from None
-    except IsADirectoryError:
-        raise InputError(f"{src}: is a directory, not a scenario file") from None
-    except (OSError, UnicodeDecodeError) as err:
-        raise InputError(f"{src}: cannot read: {err}") from None
-    except tomllib.TOMLDecodeError as err:
-        raise InputError(f"{src}: not valid TOML: {err}") from None
+    raw = read_toml_file(path, "scenario")
     return parse_scenario(apply_overrides(raw, overrides or {}, src), path)
 
 
