@@ -19,6 +19,7 @@ from pathlib import Path
 from typing import Any
 
 from sumo_apf.io.toml_compat import tomllib
+from sumo_apf.sim.sumo_paths import sumo_version
 
 FILE_NAME = "fingerprint.json"
 #: the parts that must match for a resume (``sweep`` may grow)
@@ -32,13 +33,6 @@ def _digest(data: Any) -> str:
 
 def _toml(path: Path) -> Any:
     return tomllib.loads(path.read_text(encoding="utf-8-sig"))
-
-
-def sumo_version() -> str:
-    """SUMO's version, as libsumo reports it."""
-    import libsumo
-
-    return str(libsumo.getVersion()[1])
 
 
 def of_sweep(sweep_path: Path, scenario_path: Path) -> dict[str, str]:
