@@ -2,8 +2,12 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 from sumo_apf.vehicle.state import EgoState
+
+if TYPE_CHECKING:
+    from sumo_apf.planner.obstacles import ObstacleArrays
 
 
 @dataclass(frozen=True)
@@ -53,3 +57,5 @@ class Snapshot:
     road: Road
     desired_speed_mps: float
     home_lane: int
+    #: ``obstacles`` as arrays where the caller has them already (None: the planner converts them)
+    obstacle_arrays: ObstacleArrays | None = None

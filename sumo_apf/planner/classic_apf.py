@@ -95,7 +95,7 @@ class ClassicApfPlanner:
         p, road, ego = self._p, snap.road, snap.ego
         v_d = snap.desired_speed_mps
         goal_y = road.lane_centre_m(snap.home_lane)
-        obs = ObstacleArrays.of(snap.obstacles)
+        obs = ObstacleArrays.of_snapshot(snap)
         field = ClassicField(p.apf, obs, goal_y, v_d)
         att_x, att_y = field.local_force(ego.x_m, ego.y_m, 0.0)
         rep_x, rep_y, _ = field.obstacle_force([ego.x_m], [ego.y_m], [0.0], [0.0], [0.0])

@@ -128,7 +128,7 @@ class ImprovedApfPlanner:
     def plan(self, snap: Snapshot) -> Plan:
         """The reference path, target speed and mode for one snapshot."""
         p, road, v_d = self._p, snap.road, snap.desired_speed_mps
-        obs = ObstacleArrays.of(snap.obstacles)
+        obs = ObstacleArrays.of_snapshot(snap)
         state = self._state or DecisionState(LK, road.lane_of(snap.ego.y_m))
         new, lane, spacing, now = self._decide(state, obs, snap)
         self._state = new

@@ -11,9 +11,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from sumo_apf.analysis.footprint import half_extents
-from sumo_apf.snapshot import Obstacle, Road
-
-_LAST_CONVERTED: list = []  # [obstacles tuple, its ObstacleArrays] of the last ObstacleArrays.of
+from sumo_apf.snapshot import Obstacle, Road, Snapshot
 
 
 @dataclass(frozen=True)
@@ -35,18 +33,19 @@ class ObstacleArrays:
 
     @classmethod
     def of(cls, obstacles: tuple[Obstacle, ...]) -> ObstacleArrays:
-        """The arrays of a snapshot's obstacles. The last tuple converted is remembered (by
-        identity: tuples of frozen obstacles do not change), so the episode's sensing and the
-        planner, which see the same tuple each step, convert it once."""
-        last = _LAST_CONVERTED
-        if last and last[0] is obstacles:
-            return last[1]
+        """The arrays of a tuple of obstacles."""
         rows = np.array([(o.x_m, o.y_m, o.vx_mps, o.vy_mps, o.yaw_rad, o.length_m, o.width_m, o.mass_kg)
                          for o in obstacles], dtype=float).reshape(len(obstacles), 8)
         x, y, vx, vy, yaw, length, width, mass = rows.T
-        arrays = cls(x, y, vx, vy, yaw, length, width, mass, *half_extents(yaw, length, width))
-        _LAST_CONVERTED[:] = (obstacles, arrays)
-        return arrays
+        return cls(x, y, vx, vy, yaw, length, width, mass, *half_extents(yaw, length, width))
+
+    @classmethod
+    def of_snapshot(cls, snap: Snapshot) -> ObstacleArrays:
+        """A snapshot's obstacles as arrays: the ones it carries (the episode's sensing converted
+        them once this step), else converted now."""
+        if snap.obstacle_arrays is not None:
+            return snap.obstacle_arrays
+        return cls.of(snap.obstacles)
 
     @property
     def n(self) -> int:

@@ -242,8 +242,10 @@ def simulate(scenario: Scenario, seed: int, keep_tables: bool = True,
                 rec.safety["n_vehicles"][k] = bridge.vehicle_count()
                 rec.collided[k] = hit
                 watch.lap("safety")
-                snap = Snapshot(time_s=t, ego=ego, obstacles=perception.perceive(sensed.obstacles),
-                                road=road, desired_speed_mps=desired, home_lane=scenario.ego.lane)
+                believed = perception.perceive(sensed.obstacles)
+                snap = Snapshot(time_s=t, ego=ego, obstacles=believed, road=road,
+                                desired_speed_mps=desired, home_lane=scenario.ego.lane,
+                                obstacle_arrays=sensed.arrays if believed is sensed.obstacles else None)
                 decision = driver.decide(snap)
                 if view:
                     view.update(k, ego, decision)

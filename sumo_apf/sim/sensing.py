@@ -65,5 +65,5 @@ def sense(bridge: SumoBridge, ego_leader: bool = False) -> Sensed:
         obstacles.append(Obstacle(vid, cx, cy, speed * math.cos(yaw), speed * math.sin(yaw),
                                   length, row.width_m, mass, yaw, decel))
     leader = (bridge.ego_leader() or "") if ego_leader else ""
-    seen = tuple(obstacles)  # one tuple: the planner's ObstacleArrays.of(seen) reuses the arrays
+    seen = tuple(obstacles)
     return Sensed(tuple(rows), seen, ObstacleArrays.of(seen), ego, leader)
