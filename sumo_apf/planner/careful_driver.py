@@ -35,10 +35,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from sumo_apf.params import G_MPS2, CarefulParams, VehicleParams
+from sumo_apf.planner.lead_braking import BrakingTracker, needed_decel_mps2
 from sumo_apf.snapshot import Obstacle, Snapshot
 
 FOLLOW, PERCEIVE, REACT, BRAKE = "follow", "perceive", "react", "brake"
-_BRAKING_MPS2 = 0.5  # a neighbour slowing faster than this is braking (not speed noise)
 
 #: UN R157 para 5.2.3.3: minimum time gap (s) at the ALKS vehicle's present speed (km/h); the
 #: table's rows, linear in between, 1.0 s below its first row.
@@ -82,8 +82,7 @@ class CarefulDriver:
         self.hazard_id = ""
         self.hazard_at_s: float | None = None  # when the current hazard was detected
         self._first_y: dict[str, float] = {}
-        self._last_v: dict[str, float] = {}  # each neighbour's speed in the last period
-        self._decel_of: dict[str, float] = {}  # and its deceleration over that period
+        self._braking = BrakingTracker(dt_s)  # each neighbour's deceleration over the last period
         self._last_accel = 0.0
 
     # ---- geometry ---------------------------------------------------------------------------
@@ -101,21 +100,10 @@ class CarefulDriver:
         return [o for o in snap.obstacles if self._gap_m(snap, o) > -0.5 * o.length_m]
 
     def _needed_decel_mps2(self, snap: Snapshot, o: Obstacle) -> float:
-        """The deceleration that stops the ego closing on ``o`` before the standstill gap:
-        (v - v_o)^2 / (2 room) while closing; if ``o`` brakes (at b_o, from its speed change
-        over the last period), at least v^2 / (2 (room + v_o^2 / (2 b_o))), stopping behind
-        where it will stop. 0 when neither applies, inf once inside the standstill gap."""
-        v = snap.ego.vx_mps
+        """The deceleration that stops the ego closing on ``o`` before the standstill gap
+        (:func:`~sumo_apf.planner.lead_braking.needed_decel_mps2`)."""
         room = self._gap_m(snap, o) - self.p.standstill_gap_m
-        closing = v - o.vx_mps
-        braking = self._decel_of.get(o.id, 0.0)
-        if room <= 0.0:
-            return math.inf if closing > 0.0 or braking > 0.0 else 0.0
-        need = closing * closing / (2.0 * room) if closing > 0.0 else 0.0
-        if braking > _BRAKING_MPS2:
-            stop_m = room + o.vx_mps * o.vx_mps / (2.0 * braking)
-            need = max(need, v * v / (2.0 * stop_m))
-        return need
+        return needed_decel_mps2(room, snap.ego.vx_mps, o.vx_mps, self._braking.decel_mps2(o.id))
 
     def _critical(self, snap: Snapshot, o: Obstacle) -> bool:
         """Needs more than the comfortable deceleration, or closes with a TTC below the critical."""
@@ -158,10 +146,7 @@ class CarefulDriver:
     def decide(self, snap: Snapshot) -> CarefulDecision:
         """This period's longitudinal demand (module docstring)."""
         t = snap.time_s
-        for o in snap.obstacles:
-            if o.id in self._last_v:
-                self._decel_of[o.id] = (self._last_v[o.id] - o.vx_mps) / self.dt_s
-            self._last_v[o.id] = o.vx_mps
+        self._braking.update(snap.obstacles)
         ahead = self._ahead(snap)
         in_path = [o for o in ahead if self._in_path(snap, o)]
         lead = min(in_path, key=lambda o: self._gap_m(snap, o)) if in_path else None

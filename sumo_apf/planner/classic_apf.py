@@ -114,8 +114,9 @@ class ClassicApfPlanner:
                  "focus": float(near) if near is not None else math.nan,
                  "focus_r_m": p.apf.classic_rho0_m if near is not None else math.nan}
         if p.speed.acc_enabled:
-            touched, in_path = path_leads(obs, path, np.arange(p.mpc.n_p + 1) * self._dt, ego,
-                                          p.vehicle, lateral_escape=False)
+            touched, in_path = path_leads(obs, self._speed.braking_mps2(snap.obstacles), path,
+                                          np.arange(p.mpc.n_p + 1) * self._dt, ego, p.vehicle,
+                                          lateral_escape=False)
             target, speed_dbg = self._speed.update(ego.speed_mps, target, None, touched, in_path)
             debug.update(speed_dbg)
         return Plan(path.x_m, path.y_m, path.yaw_rad, target, LK, snap.home_lane, debug)

@@ -154,11 +154,15 @@ class ImprovedApfPlanner:
             path, t = self._path(field, snap, self._speed.profile_target_mps(snap.ego.speed_mps, v_d, horizon_s),
                                  limits, goal_y)
             # the ACC follows the kept lane's leader while (44) follows it or no lane change is open
-            keeps = new.mode == LK and (new.following or not spacing.feasible)
-            follow = Lead(float(gaps[leader]), leader_vx) if leader is not None and keeps else None
+            decels = self._speed.braking_mps2(snap.obstacles)
+            follow = (Lead(float(gaps[leader]), leader_vx, float(decels[leader]))
+                      if leader is not None and new.mode == LK else None)
+            # with a lane change open the ego defers braking for the leader to the decision of (44),
+            # unless already in the car-following regime
+            defer = follow is not None and not new.following and spacing.feasible
             escape = new.mode == LC and ay_need <= urgent        # steering can still clear it
-            touched, in_path = path_leads(obs, path, t, snap.ego, p.vehicle, escape)
-            target, speed_dbg = self._speed.update(snap.ego.speed_mps, v_d, follow, touched, in_path)
+            touched, in_path = path_leads(obs, decels, path, t, snap.ego, p.vehicle, escape)
+            target, speed_dbg = self._speed.update(snap.ego.speed_mps, v_d, follow, touched, in_path, defer)
             cap = math.nan
         else:
             path, t = self._path(field, snap, target, limits, goal_y)

@@ -30,7 +30,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from sumo_apf.params import Params, VehicleParams
+from sumo_apf.planner.lead_braking import BRAKING_MPS2, BrakingTracker, needed_decel_mps2
 from sumo_apf.planner.obstacles import ObstacleArrays, bumper_gaps_m, lateral_overlap, touched_ahead
+from sumo_apf.snapshot import Obstacle
 from sumo_apf.vehicle.state import EgoState
 
 REFERENCE_BAND_MPS = 2.0  # |v_ref - v| bound (keeps the tracker's error small; not a tunable)
@@ -63,20 +65,26 @@ def comfort_brake_mps2(gap_m: float, v_mps: float, v_lead_mps: float, min_gap_m:
 
 
 def braking_needs_m(v_mps: float, v_lead_mps: float, brake_mps2: float, delay_s: float,
-                    margin_m: float) -> float:
-    """The bumper gap an emergency stop to the lead's speed needs: dv t_d + dv^2 / (2 a) + margin;
-    0 where not closing (the lead keeping its speed)."""
-    dv = v_mps - max(v_lead_mps, 0.0)
-    if dv <= 0.0:
-        return 0.0
-    return dv * delay_s + dv * dv / (2.0 * brake_mps2) + margin_m
+                    margin_m: float, lead_decel_mps2: float = 0.0) -> float:
+    """The bumper gap an emergency stop needs: to the lead's speed, dv t_d + dv^2 / (2 a) + margin,
+    where closing; behind where a braking lead (b_l > ``BRAKING_MPS2``) will stop, at least
+    v t_d + v^2 / (2 a) - v_l^2 / (2 b_l) + margin. 0 where neither applies."""
+    v_lead = max(v_lead_mps, 0.0)
+    dv = v_mps - v_lead
+    need = dv * delay_s + dv * dv / (2.0 * brake_mps2) + margin_m if dv > 0.0 else 0.0
+    if lead_decel_mps2 > BRAKING_MPS2:
+        stop = v_mps * delay_s + v_mps * v_mps / (2.0 * brake_mps2) - v_lead * v_lead / (2.0 * lead_decel_mps2)
+        need = max(need, stop + margin_m)
+    return need
 
 
 @dataclass(frozen=True)
 class Lead:
-    """A vehicle ahead: bumper-to-bumper gap and speed along the road."""
+    """A vehicle ahead: bumper-to-bumper gap, speed along the road and deceleration (positive:
+    slowing; :class:`~sumo_apf.planner.lead_braking.BrakingTracker`)."""
     gap_m: float
     v_mps: float
+    decel_mps2: float = 0.0
 
 
 class SpeedReference:
@@ -89,9 +97,15 @@ class SpeedReference:
         self.reset()
 
     def reset(self) -> None:
-        """Forget the reference (the next update starts it at the measured speed)."""
+        """Forget the reference (the next update starts it at the measured speed) and the
+        vehicles' speeds."""
         self._v_ref: float | None = None
         self._a_ref = 0.0
+        self._braking = BrakingTracker(self._dt)
+
+    def braking_mps2(self, obstacles: tuple[Obstacle, ...]) -> np.ndarray:
+        """The obstacles' decelerations over the last period (call once per period)."""
+        return self._braking.update(obstacles)
 
     def profile_target_mps(self, v_mps: float, desired_mps: float, horizon_s: float) -> float:
         """The speed a planned path's profile heads for: the reference's acceleration held over the
@@ -104,12 +118,16 @@ class SpeedReference:
         if not sp.aeb_enabled:
             return None
         hits = [c for c in in_path
-                if c.gap_m <= braking_needs_m(v_mps, c.v_mps, self._brake, sp.aeb_delay_s, sp.aeb_margin_m)]
+                if c.gap_m <= braking_needs_m(v_mps, c.v_mps, self._brake, sp.aeb_delay_s, sp.aeb_margin_m,
+                                              c.decel_mps2)]
         return min(hits, key=lambda c: c.gap_m) if hits else None
 
     def update(self, v_mps: float, desired_mps: float, follow: Lead | None, touched: list[Lead],
-               in_path: list[Lead]) -> tuple[float, dict[str, float]]:
-        """The target speed for the fuzzy-PID this period and the layer's record."""
+               in_path: list[Lead], defer_braking: bool = False) -> tuple[float, dict[str, float]]:
+        """The target speed for the fuzzy-PID this period and the layer's record. ``defer_braking``:
+        a lane change is open past ``follow``, so the IDM does not brake for it (the decision to
+        change lane answers it) but still does not accelerate towards it, as long as braking later
+        could still stop the closing within ``speed.decel_max_mps2``."""
         sp, dt = self._sp, self._dt
         v_ref = v_mps if self._v_ref is None else self._v_ref
         hit = self.emergency(v_mps, in_path)
@@ -117,10 +135,13 @@ class SpeedReference:
             self._a_ref = -self._brake
             self._v_ref = v_mps
             return 0.0, {"a_ref_mps2": self._a_ref, "emergency": 1.0, "aeb_gap_m": hit.gap_m}
+        a = idm_accel_mps2(v_mps, desired_mps, sp)
         if follow is not None:
-            a = idm_accel_mps2(v_mps, desired_mps, sp, follow.gap_m, follow.v_mps)
-        else:
-            a = idm_accel_mps2(v_mps, desired_mps, sp)
+            a_follow = idm_accel_mps2(v_mps, desired_mps, sp, follow.gap_m, follow.v_mps)
+            room = follow.gap_m - sp.min_gap_m
+            defer = defer_braking and needed_decel_mps2(room, v_mps, follow.v_mps,
+                                                        follow.decel_mps2) <= sp.decel_max_mps2
+            a = max(a_follow, min(a, 0.0)) if defer else a_follow
         for c in touched:
             a = min(a, comfort_brake_mps2(c.gap_m, v_mps, c.v_mps, sp.min_gap_m))
         a = min(max(a, -sp.decel_max_mps2), sp.accel_mps2)    # ISO 15622 deceleration limit
@@ -135,9 +156,9 @@ class SpeedReference:
         return v_ref, {"a_ref_mps2": self._a_ref, "emergency": 0.0, "aeb_gap_m": math.nan}
 
 
-def leads(gaps_m: np.ndarray, speeds_mps: np.ndarray) -> list[Lead]:
-    """Leads from arrays of gaps and speeds."""
-    return [Lead(float(g), float(v)) for g, v in zip(gaps_m, speeds_mps)]
+def leads(gaps_m: np.ndarray, speeds_mps: np.ndarray, decels_mps2: np.ndarray) -> list[Lead]:
+    """Leads from arrays of gaps, speeds and decelerations."""
+    return [Lead(float(g), float(v), float(b)) for g, v, b in zip(gaps_m, speeds_mps, decels_mps2)]
 
 
 def ego_centre_x_m(ego: EgoState, vehicle: VehicleParams) -> float:
@@ -145,8 +166,8 @@ def ego_centre_x_m(ego: EgoState, vehicle: VehicleParams) -> float:
     return ego.x_m + vehicle.centre_ahead_of_cg_m * math.cos(ego.yaw_rad)
 
 
-def path_leads(obs: ObstacleArrays, path, t_s: np.ndarray, ego: EgoState, vehicle: VehicleParams,
-               lateral_escape: bool) -> tuple[list[Lead], list[Lead]]:
+def path_leads(obs: ObstacleArrays, decels_mps2: np.ndarray, path, t_s: np.ndarray, ego: EgoState,
+               vehicle: VehicleParams, lateral_escape: bool) -> tuple[list[Lead], list[Lead]]:
     """The vehicles the planned footprint would touch (the comfort brake's) and those in the
     ego's path (the emergency test's): the touched ones, plus, unless a lateral escape is under
     way, every vehicle ahead that overlaps the ego laterally now."""
@@ -156,4 +177,5 @@ def path_leads(obs: ObstacleArrays, path, t_s: np.ndarray, ego: EgoState, vehicl
     if not lateral_escape:
         in_path = touched | ((obs.x_m > ego.x_m)
                              & lateral_overlap(obs, ego.y_m, ego.yaw_rad, vehicle.length_m, vehicle.width_m))
-    return leads(gaps[touched], obs.vx_mps[touched]), leads(gaps[in_path], obs.vx_mps[in_path])
+    return (leads(gaps[touched], obs.vx_mps[touched], decels_mps2[touched]),
+            leads(gaps[in_path], obs.vx_mps[in_path], decels_mps2[in_path]))
