@@ -154,6 +154,12 @@ class SpeedParams:
     jerk_max_mps3: float = _p(2.5, "-", "m/s^3", "-", 0.0, 50.0, True,
                               doc="largest jerk of the speed reference in ordinary following (ISO "
                                   "15622 ACC)")
+    cut_in_horizon_s: float = _p(3.0, "-", "s", "-", 0.0, 10.0,
+                                 doc="a vehicle ahead whose lateral speed brings it into the ego's "
+                                     "band within this time (before the ego has passed it) is braked "
+                                     "for like one in the lane (comfort brake, emergency test): a "
+                                     "cut-in seen as it starts, as a driver watches a neighbour "
+                                     "drift in (UN R157's cut-in scenarios reach TTC 3 s); 0: off")
     aeb_enabled: int = _p(1, "-", "0/1", "-", 0, 1,
                           doc="emergency braking (vehicle.brake_max_mps2, the model's tyre/brake "
                               "limit) when the gap to a vehicle in the ego's path falls to what "

@@ -116,7 +116,7 @@ class ClassicApfPlanner:
         if p.speed.acc_enabled:
             touched, in_path = path_leads(obs, self._speed.braking_mps2(snap.obstacles), path,
                                           np.arange(p.mpc.n_p + 1) * self._dt, ego, p.vehicle,
-                                          lateral_escape=False)
+                                          lateral_escape=False, cut_in_horizon_s=p.speed.cut_in_horizon_s)
             target, speed_dbg = self._speed.update(ego.speed_mps, target, None, touched, in_path)
             debug.update(speed_dbg)
         return Plan(path.x_m, path.y_m, path.yaw_rad, target, LK, snap.home_lane, debug)

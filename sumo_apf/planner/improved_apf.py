@@ -110,7 +110,8 @@ class ImprovedApfPlanner:
         spacing = self._spacing(obs, lane, snap)
         leaving_home = state.mode == LK and state.lane == snap.home_lane != lane
         if lane is not None and leaving_home and self._p.safety.lc_requires_gain \
-                and spacing.feasible and not gains_time(obs, state.lane, lane, road, ego.x_m, v_d):
+                and spacing.feasible and not gains_time(obs, state.lane, lane, road, ego.x_m, v_d,
+                                                         self._p.safety):
             spacing = dataclasses.replace(spacing, feasible=False)    # MOBIL's incentive criterion
         now = self._terms_now(obs, snap, spacing.s_steer_m)
         leader = self._leader(obs, state.lane, snap)
@@ -155,13 +156,16 @@ class ImprovedApfPlanner:
                                  limits, goal_y)
             # the ACC follows the kept lane's leader while (44) follows it or no lane change is open
             decels = self._speed.braking_mps2(snap.obstacles)
-            follow = (Lead(float(gaps[leader]), leader_vx, float(decels[leader]))
-                      if leader is not None and new.mode == LK else None)
-            # with a lane change open the ego defers braking for the leader to the decision of (44),
-            # unless already in the car-following regime
-            defer = follow is not None and not new.following and spacing.feasible
+            # the ACC follows the leader of the state's lane: the kept lane in LK, the target lane
+            # in LC (the ego is committed to it); in LK with a lane change open it defers braking
+            # for the leader to the decision of (44)
+            follow = Lead(float(gaps[leader]), leader_vx, float(decels[leader])) if leader is not None else None
+            defer = follow is not None and new.mode == LK and not new.following and spacing.feasible
             escape = new.mode == LC and ay_need <= urgent        # steering can still clear it
-            touched, in_path = path_leads(obs, decels, path, t, snap.ego, p.vehicle, escape)
+            touched, in_path = path_leads(obs, decels, path, t, snap.ego, p.vehicle, escape,
+                                          p.speed.cut_in_horizon_s)
+            if follow is not None:
+                in_path.append(follow)
             target, speed_dbg = self._speed.update(snap.ego.speed_mps, v_d, follow, touched, in_path, defer)
             cap = math.nan
         else:

@@ -76,15 +76,18 @@ def closing_time_s(gap_m: float, speed_mps: float, lead_speed_mps: float) -> flo
 
 
 def gains_time(obs: ObstacleArrays, kept_lane: int, lane: int, road: Road, ego_x_m: float,
-               desired_speed_mps: float) -> bool:
+               desired_speed_mps: float, p: SafetyParams) -> bool:
     """Whether a lane change into ``lane`` gains time over staying in ``kept_lane``: the target
     lane's front vehicle is reached later, at the desired speed, than the kept lane's leader
-    (centre gaps, as the spacing test). A lane as blocked as the ego's (a stationary car level with
-    the one ahead) gains nothing."""
+    (centre gaps, as the spacing test) by more than d_0 / v_d, the model's standstill clearance
+    (the tolerance of :func:`~sumo_apf.planner.safety_distance.dl_is_zero`) at the desired speed.
+    A lane as blocked as the ego's (a stationary car level with the one ahead) gains nothing."""
     def time_to_front(in_lane: int) -> float:
         front, _ = obs.neighbours(in_lane, road, ego_x_m)
         if front is None:
             return math.inf
         return closing_time_s(float(obs.x_m[front]) - ego_x_m, desired_speed_mps,
                               float(obs.vx_mps[front]))
-    return time_to_front(lane) > time_to_front(kept_lane)
+    kept = time_to_front(kept_lane)
+    tolerance_s = p.d0_m / desired_speed_mps if desired_speed_mps > 0.0 else math.inf
+    return time_to_front(lane) > kept + tolerance_s

@@ -31,7 +31,7 @@ import numpy as np
 
 from sumo_apf.params import Params, VehicleParams
 from sumo_apf.planner.lead_braking import BRAKING_MPS2, BrakingTracker, needed_decel_mps2
-from sumo_apf.planner.obstacles import ObstacleArrays, bumper_gaps_m, lateral_overlap, touched_ahead
+from sumo_apf.planner.obstacles import ObstacleArrays, bumper_gaps_m, intruding_ahead, lateral_overlap, touched_ahead
 from sumo_apf.snapshot import Obstacle
 from sumo_apf.vehicle.state import EgoState
 
@@ -167,14 +167,21 @@ def ego_centre_x_m(ego: EgoState, vehicle: VehicleParams) -> float:
 
 
 def path_leads(obs: ObstacleArrays, decels_mps2: np.ndarray, path, t_s: np.ndarray, ego: EgoState,
-               vehicle: VehicleParams, lateral_escape: bool) -> tuple[list[Lead], list[Lead]]:
+               vehicle: VehicleParams, lateral_escape: bool, cut_in_horizon_s: float
+               ) -> tuple[list[Lead], list[Lead]]:
     """The vehicles the planned footprint would touch (the comfort brake's) and those in the
-    ego's path (the emergency test's): the touched ones, plus, unless a lateral escape is under
-    way, every vehicle ahead that overlaps the ego laterally now."""
-    gaps = bumper_gaps_m(obs, ego_centre_x_m(ego, vehicle), ego.yaw_rad, vehicle.length_m, vehicle.width_m)
+    ego's path (the emergency test's): the touched ones; unless a lateral escape is under way, also
+    the vehicles moving into the ego's band within ``cut_in_horizon_s`` (both lists, 0: off) and
+    every vehicle ahead that overlaps the ego laterally now (the emergency test's)."""
+    centre_x = ego_centre_x_m(ego, vehicle)
+    gaps = bumper_gaps_m(obs, centre_x, ego.yaw_rad, vehicle.length_m, vehicle.width_m)
     touched = touched_ahead(obs, path.x_m, path.y_m, path.yaw_rad, t_s, vehicle.length_m, vehicle.width_m)
     in_path = touched
     if not lateral_escape:
+        if cut_in_horizon_s > 0.0:
+            evx, evy = ego.earth_velocity
+            touched = touched | intruding_ahead(obs, centre_x, ego.y_m, evx, evy, ego.yaw_rad, vehicle.length_m,
+                                                vehicle.width_m, cut_in_horizon_s)
         in_path = touched | ((obs.x_m > ego.x_m)
                              & lateral_overlap(obs, ego.y_m, ego.yaw_rad, vehicle.length_m, vehicle.width_m))
     return (leads(gaps[touched], obs.vx_mps[touched], decels_mps2[touched]),

@@ -81,13 +81,12 @@ def test_the_paper_form_stays_available_and_shows_its_defect():
     assert r.row["collision"] == 1 and r.row["lane_changes"] == 0
 
 
-@pytest.mark.parametrize("gain, collides", [(1, 0), (0, 1)])
-def test_a_lane_as_blocked_as_the_own_is_not_changed_into(gain, collides):
+@pytest.mark.parametrize("gain, changes", [(1, False), (0, True)])
+def test_a_lane_as_blocked_as_the_own_is_not_changed_into(gain, changes):
     """80 km/h towards a stationary OB with a second stationary car level with it in the left lane
     (the catalogue's blocked CCRs): the spacing test alone (S_f = 73 m < 89 m) sends the ego into
-    the left lane, where it hits the second car; with MOBIL's incentive criterion it stays and
-    brakes."""
+    the left lane; with MOBIL's incentive criterion it stays and brakes. Either way it stops short:
+    during a lane change the ACC and the emergency test follow the target lane's leader."""
     r = run("stationary_both_lanes", {"safety.lc_requires_gain": gain})
-    assert r.row["collision"] == collides, r.row
-    if not collides:
-        assert r.row["lane_changes"] == 0
+    assert r.row["collision"] == 0, r.row
+    assert (r.row["lane_changes"] > 0) == changes

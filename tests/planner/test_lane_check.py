@@ -5,7 +5,7 @@ import math
 
 import pytest
 
-from sumo_apf.params import Params
+from sumo_apf.params import Params, SafetyParams
 from sumo_apf.planner.lane_check import closing_time_s, gains_time, lane_spacing
 from sumo_apf.planner.obstacles import ObstacleArrays
 from sumo_apf.snapshot import Obstacle, Road
@@ -85,9 +85,12 @@ def test_a_vehicle_straddling_the_marking_counts_in_the_lane():
 
 def test_a_lane_gains_time_only_where_its_front_car_is_reached_later():
     ob = car(50.0, 0, 0.0)
-    at = lambda *cars: gains_time(ObstacleArrays.of(tuple(cars)), 0, 1, ROAD, 0.0, 20.0)  # noqa: E731
+    at = lambda *cars: gains_time(ObstacleArrays.of(tuple(cars)), 0, 1, ROAD, 0.0, 20.0,  # noqa: E731
+                                  SafetyParams())
     assert at(ob)                                   # empty left lane: inf > 50 / 20 = 2.5 s
     assert not at(ob, car(50.0, 1, 0.0))            # level stationary car: 2.5 s, no gain
+    assert not at(ob, car(52.0 + 1e-9, 1, 0.0))     # 2 m farther: 0.1 s, within d_0 / v_d = 0.15 s
+    assert at(ob, car(54.0, 1, 0.0))                # 4 m farther: 0.2 s > 0.15 s
     assert at(ob, car(20.0, 1, 18.0))               # Scenario 3's F: 20 / 2 = 10 s > 2.5 s
     assert not at(ob, car(40.0, 1, 0.0))            # nearer and stationary: 2 s < 2.5 s
 
