@@ -10,9 +10,11 @@ longitudinal force balance, v_F = v_d * clip(F_x / |F_att|, 0, 1) at the ego. Wh
 cancels the attraction (the local minimum the paper describes for its Scenario 2) v_F is 0: the
 baseline stalls. With ``speed.acc_enabled`` (default) v_F is the desired speed of the same
 longitudinal layers as the improved planner's (:mod:`sumo_apf.planner.speed_reference`: the IDM
-free-road term towards v_F inside ISO 15622's limits, the comfort brake for a vehicle the planned
-footprint would touch, the emergency brake for a vehicle in the ego's lane), so a comparison of the
-two planners isolates the field; off, v_F is the target speed itself (the first round's baseline,
+towards v_F inside ISO 15622's limits, following the leader of the ego's lane with braking
+deferred to the field's avoidance while the leader does not brake and a comfortable stop would
+still do, the comfort brake for a vehicle the planned footprint would touch or that cuts in, the
+emergency brake for a vehicle in the ego's lane), so a comparison of the two planners isolates the
+field; off, v_F is the target speed itself (the first round's baseline,
 which rear-ends a slower OB in 35-45 % of random_overtake's episodes). The path is the same
 roll-out of the resultant as the improved planner's (:mod:`sumo_apf.planner.path`, with the same
 edge margin); the classic field has no lane-change decision, so it never has the lane-change floor.
@@ -25,11 +27,11 @@ import numpy as np
 
 from sumo_apf.params import ApfParams, Params
 from sumo_apf.planner import attraction
-from sumo_apf.planner.obstacles import ObstacleArrays
+from sumo_apf.planner.obstacles import ObstacleArrays, bumper_gaps_m
 from sumo_apf.planner.path import PathLimits, drivable_band_m, roll_out, speed_profile
 from sumo_apf.planner.plan import LK, Plan
 from sumo_apf.planner.repulsion import MIN_DISTANCE_M
-from sumo_apf.planner.speed_reference import SpeedReference, path_leads
+from sumo_apf.planner.speed_reference import Lead, SpeedReference, ego_centre_x_m, path_leads
 from sumo_apf.snapshot import Snapshot
 
 
@@ -114,10 +116,18 @@ class ClassicApfPlanner:
                  "focus": float(near) if near is not None else math.nan,
                  "focus_r_m": p.apf.classic_rho0_m if near is not None else math.nan}
         if p.speed.acc_enabled:
-            touched, in_path = path_leads(obs, self._speed.braking_mps2(snap.obstacles), path,
-                                          np.arange(p.mpc.n_p + 1) * self._dt, ego, p.vehicle,
-                                          lateral_escape=False, cut_in_horizon_s=p.speed.cut_in_horizon_s)
-            target, speed_dbg = self._speed.update(ego.speed_mps, target, None, touched, in_path)
+            decels = self._speed.braking_mps2(snap.obstacles)
+            touched, in_path = path_leads(obs, decels, path, np.arange(p.mpc.n_p + 1) * self._dt, ego,
+                                          p.vehicle, lateral_escape=False, cut_in_horizon_s=p.speed.cut_in_horizon_s)
+            # the ACC follows the leader of the ego's lane, deferring braking to the field's
+            # avoidance while that leader does not brake and a comfortable stop would still do
+            leader, _ = obs.neighbours(road.lane_of(ego.y_m), road, ego.x_m)
+            follow = None
+            if leader is not None:
+                gap = bumper_gaps_m(obs, ego_centre_x_m(ego, p.vehicle), ego.yaw_rad, p.vehicle.length_m,
+                                    p.vehicle.width_m)[leader]
+                follow = Lead(float(gap), float(obs.vx_mps[leader]), float(decels[leader]))
+            target, speed_dbg = self._speed.update(ego.speed_mps, target, follow, touched, in_path, True)
             debug.update(speed_dbg)
         return Plan(path.x_m, path.y_m, path.yaw_rad, target, LK, snap.home_lane, debug)
 

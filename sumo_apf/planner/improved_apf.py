@@ -40,6 +40,7 @@ from sumo_apf.planner.decision import (
     target_speed_mps,
 )
 from sumo_apf.planner.lane_check import NO_LANE, LaneSpacing, gains_time, lane_spacing
+from sumo_apf.planner.lead_braking import needed_decel_mps2
 from sumo_apf.planner.obstacles import ObstacleArrays, bumper_gaps_m, lateral_overlap, touched_ahead
 from sumo_apf.planner.path import PathLimits, drivable_band_m, roll_out, speed_profile
 from sumo_apf.planner.plan import LC, LK, Plan
@@ -101,6 +102,18 @@ class ImprovedApfPlanner:
         evx, evy = ego.earth_velocity
         return self._model.terms(obs, s_steer_m, [ego.x_m], [ego.y_m], [evx], [evy], [0.0])
 
+    def _beyond_comfort(self, obs: ObstacleArrays, leader: int, snap: Snapshot) -> bool:
+        """Beyond the paper (with ``speed.acc_enabled``): stopping the closing on the leader (at
+        its present speed) would need more than the comfortable deceleration
+        (``speed.comfort_decel_mps2``). The decision of (44) is then due whatever d and r say: the
+        ACC defers braking to it only until here."""
+        sp, veh, ego = self._p.speed, self._p.vehicle, snap.ego
+        if not sp.acc_enabled:
+            return False
+        gap = float(bumper_gaps_m(obs, ego_centre_x_m(ego, veh), ego.yaw_rad, veh.length_m, veh.width_m)[leader])
+        need = needed_decel_mps2(gap - sp.min_gap_m, ego.speed_mps, float(obs.vx_mps[leader]), 0.0)
+        return need > sp.comfort_decel_mps2
+
     def _decide(self, state: DecisionState, obs: ObstacleArrays, snap: Snapshot
                 ) -> tuple[DecisionState, int | None, LaneSpacing, ObstacleTerms]:
         """One step of the LC/LK decision, with the candidate lane, its spacing test and the
@@ -119,6 +132,7 @@ class ImprovedApfPlanner:
         if leader is not None:
             d = float(now.d_m[0, leader])
             in_range = d <= float(now.r_m[0, leader])                                # eq (44): d <= r
+            in_range = in_range or self._beyond_comfort(obs, leader, snap)
             near = d <= self._release_range_m(float(obs.vx_mps[leader]), v_d)
         _, half_w = half_extents(ego.yaw_rad, self._p.vehicle.length_m, self._p.vehicle.width_m)
         in_lane = abs(ego.y_m - road.lane_centre_m(state.lane)) <= 0.5 * road.lane_width_m - half_w
@@ -154,7 +168,6 @@ class ImprovedApfPlanner:
             horizon_s = float(self._t_s[-1])
             path, t = self._path(field, snap, self._speed.profile_target_mps(snap.ego.speed_mps, v_d, horizon_s),
                                  limits, goal_y)
-            # the ACC follows the kept lane's leader while (44) follows it or no lane change is open
             decels = self._speed.braking_mps2(snap.obstacles)
             # the ACC follows the leader of the state's lane: the kept lane in LK, the target lane
             # in LC (the ego is committed to it); in LK with a lane change open it defers braking

@@ -126,8 +126,10 @@ class SpeedReference:
                in_path: list[Lead], defer_braking: bool = False) -> tuple[float, dict[str, float]]:
         """The target speed for the fuzzy-PID this period and the layer's record. ``defer_braking``:
         a lane change is open past ``follow``, so the IDM does not brake for it (the decision to
-        change lane answers it) but still does not accelerate towards it, as long as braking later
-        could still stop the closing within ``speed.decel_max_mps2``."""
+        change lane answers it) but still does not accelerate towards it, as long as ``follow``
+        is not braking (a braking lead is braked for: it may brake for what the ego cannot see) and
+        braking later at the IDM's comfortable deceleration (``speed.comfort_decel_mps2``) could
+        still stop the closing (past that the decision of (44) is due)."""
         sp, dt = self._sp, self._dt
         v_ref = v_mps if self._v_ref is None else self._v_ref
         hit = self.emergency(v_mps, in_path)
@@ -139,8 +141,8 @@ class SpeedReference:
         if follow is not None:
             a_follow = idm_accel_mps2(v_mps, desired_mps, sp, follow.gap_m, follow.v_mps)
             room = follow.gap_m - sp.min_gap_m
-            defer = defer_braking and needed_decel_mps2(room, v_mps, follow.v_mps,
-                                                        follow.decel_mps2) <= sp.decel_max_mps2
+            defer = (defer_braking and follow.decel_mps2 <= BRAKING_MPS2
+                     and needed_decel_mps2(room, v_mps, follow.v_mps, 0.0) <= sp.comfort_decel_mps2)
             a = max(a_follow, min(a, 0.0)) if defer else a_follow
         for c in touched:
             a = min(a, comfort_brake_mps2(c.gap_m, v_mps, c.v_mps, sp.min_gap_m))

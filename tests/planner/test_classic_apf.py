@@ -8,7 +8,7 @@ from hypothesis import strategies as st
 from kinematic_loop import DT_S, EGO_SPEED_MPS, LANE0_Y_M, ROAD, car, run
 
 SCENARIO_2 = (car("OB", 50.0, 0, 10.0), car("F", 0.0, 1, 10.0))  # F alongside E
-from sumo_apf.params import Params
+from sumo_apf.params import Params, build_params
 from sumo_apf.planner.attraction import attraction
 from sumo_apf.planner.classic_apf import ClassicApfPlanner, attractive_potential, repulsive_force, repulsive_potential
 from sumo_apf.planner.plan import LK
@@ -47,11 +47,17 @@ def test_eq12_hand_value_and_zero_beyond_rho0():
     assert all(math.isfinite(float(c)) for c in repulsive_force(0.0, 0.0, K_REP, RHO0))
 
 
-def test_scenario2_classic_apf_stalls_at_the_local_minimum_and_never_overtakes():
-    trace = run(ClassicApfPlanner(P, DT_S), P, SCENARIO_2, 12.0)
-    # the repulsion of OB cancels the attraction: the target speed drops towards 0 (OB moving on,
-    # the gap reopens and it follows OB closely; it never gets past)
-    assert trace.target_mps.min() < 0.1 * EGO_SPEED_MPS
+@pytest.mark.parametrize("acc", [0, 1])
+def test_scenario2_classic_apf_stalls_at_the_local_minimum_and_never_overtakes(acc):
+    p = build_params({"speed.acc_enabled": acc})
+    trace = run(ClassicApfPlanner(p, DT_S), p, SCENARIO_2, 12.0)
+    # the field alone (acc 0): the repulsion of OB cancels the attraction, the target speed drops
+    # towards 0 (OB moving on, the gap reopens and it follows OB closely); with the longitudinal
+    # layers it follows OB at about OB's speed. Either way it never gets past
+    if acc:
+        assert 0.3 * EGO_SPEED_MPS < trace.target_mps[-1] < 0.7 * EGO_SPEED_MPS
+    else:
+        assert trace.target_mps.min() < 0.1 * EGO_SPEED_MPS
     assert trace.target_mps[0] == EGO_SPEED_MPS
     assert set(trace.mode) == {LK} and np.all(trace.target_lane == 0)
     assert np.all(trace.y_m + 0.9 <= 0.0)                          # its footprint never enters lane 1

@@ -90,3 +90,33 @@ def test_a_lane_as_blocked_as_the_own_is_not_changed_into(gain, changes):
     r = run("stationary_both_lanes", {"safety.lc_requires_gain": gain})
     assert r.row["collision"] == 0, r.row
     assert (r.row["lane_changes"] > 0) == changes
+
+
+def catalogue_case(family: str, label: str, adjacent: str, overrides=()):
+    """A built-in catalogue case's metrics row for improved_apf (seed 0, as the catalogue runs it)."""
+    from sumo_apf.batch.catalogue import CaseTask, load_families, run_case
+    case = next(c for c in load_families([family])[0].cases if c.label == label and c.adjacent == adjacent)
+    task = CaseTask(case.scenario, case.path, case.overrides + (("planner.kind", "improved_apf"),)
+                    + tuple(overrides), 0, family, "improved_apf", None)
+    return run_case(task)
+
+
+def test_a_lead_braking_at_a_short_headway_is_followed_although_a_lane_is_free():
+    # Euro NCAP CCRb, 50 km/h, 12 m, 2 m/s^2: a braking lead is braked for at once, not left to
+    # the decision of (44), which came too late (rear-ended at 3 m/s before)
+    row = catalogue_case("ccrb", "v50-h12-a2", "free")
+    assert row["collision"] == 0, row
+    assert row["lane_changes"] == 0 and row["max_decel_mps2"] < 4.0  # no emergency braking (5.47)
+
+
+@pytest.mark.parametrize("horizon_s", [3.0, 0.0])
+def test_a_cut_in_is_braked_for_as_it_starts(horizon_s):
+    # UN R157 cut-in, 120 km/h, TTC 2 s at the marking, 0.8 m/s: seen once its lateral motion will
+    # bring it into the ego's band (speed.cut_in_horizon_s), the comfort brake answers it; seen
+    # only when its footprint meets the planned path (0: off), it needs the emergency brake
+    row = catalogue_case("cut_in", "v120-ttc2-lat0.8", "free", (("speed.cut_in_horizon_s", horizon_s),))
+    assert row["collision"] == 0, row
+    if horizon_s > 0.0:
+        assert row["max_decel_mps2"] <= 3.5 and row["min_ttc_s"] >= 1.5
+    else:
+        assert row["max_decel_mps2"] > 5.0 and row["min_ttc_s"] < 1.0
