@@ -15,9 +15,10 @@ following; the fuzzy-PID (k_p0 = 3) then brakes at a_be (5.47 m/s^2, 0.56 g) wit
   reference by ~15 %, so the vehicle stays within ISO 15622's 3.5 m/s^2) and a_ref follows them at
   <= ``speed.jerk_max_mps3`` (ISO 15622's 2.5 m/s^3).
 - Emergency: where the bumper gap s to a vehicle in the ego's path is no more than what braking at
-  the vehicle's limit needs, dv t_d + dv^2 / (2 a_brake) + margin (t_d the brake build-up), the
-  target drops to 0 and the fuzzy-PID saturates at full braking (vehicle.brake_max_mps2) until the
-  test clears. A TTC below what braking needs, as an AEB does.
+  Table 1's a_be needs, dv t_d + dv^2 / (2 a_be) + margin (t_d the brake build-up; behind a braking
+  lead, at least where it will stop), the target drops to 0 and the fuzzy-PID saturates at full
+  braking (vehicle.brake_max_mps2, the brakes' limit) until the test clears. A TTC below what
+  braking needs, as an AEB does.
 
 v_ref stays within ``REFERENCE_BAND_MPS`` of the measured speed (after an emergency, or where the
 vehicle cannot follow) and at or below the desired speed.
@@ -92,7 +93,8 @@ class SpeedReference:
 
     def __init__(self, params: Params, dt_s: float):
         self._sp = params.speed
-        self._brake = params.vehicle.brake_max_mps2
+        self._brake = params.vehicle.brake_max_mps2   # what the emergency brake applies
+        self._test_brake = params.safety.a_be_mps2    # what its test assumes (Table 1's a_be)
         self._dt = dt_s
         self.reset()
 
@@ -118,7 +120,7 @@ class SpeedReference:
         if not sp.aeb_enabled:
             return None
         hits = [c for c in in_path
-                if c.gap_m <= braking_needs_m(v_mps, c.v_mps, self._brake, sp.aeb_delay_s, sp.aeb_margin_m,
+                if c.gap_m <= braking_needs_m(v_mps, c.v_mps, self._test_brake, sp.aeb_delay_s, sp.aeb_margin_m,
                                               c.decel_mps2)]
         return min(hits, key=lambda c: c.gap_m) if hits else None
 

@@ -70,7 +70,7 @@ def test_the_ego_keeps_a_margin_to_the_road_edge_when_traffic_passes():
     assert edge_margin_m(r.trajectory) >= 0.2
 
 
-PAPER_FORM = {"speed.acc_enabled": 0, "apf.threat_speed_cap_mps": 60.0, "apf.path_fx_repulsion_share": 1.0,
+PAPER_FORM = {"speed.acc_enabled": 0, "vehicle.brake_max_mps2": 5.47, "apf.threat_speed_cap_mps": 60.0, "apf.path_fx_repulsion_share": 1.0,
               "apf.lc_lateral_floor": 0, "apf.path_ay_urgent_g": 0.0, "apf.edge_margin_m": 0.0,
               "safety.dl_zero_refuses": 1, "apf.path_heading_max_deg": 6.0}
 
@@ -106,7 +106,7 @@ def test_a_lead_braking_at_a_short_headway_is_followed_although_a_lane_is_free()
     # the decision of (44), which came too late (rear-ended at 3 m/s before)
     row = catalogue_case("ccrb", "v50-h12-a2", "free")
     assert row["collision"] == 0, row
-    assert row["lane_changes"] == 0 and row["max_decel_mps2"] < 4.0  # no emergency braking (5.47)
+    assert row["lane_changes"] == 0 and row["max_decel_mps2"] < 5.0  # no emergency braking (7.59)
 
 
 @pytest.mark.parametrize("horizon_s", [3.0, 0.0])
@@ -119,4 +119,4 @@ def test_a_cut_in_is_braked_for_as_it_starts(horizon_s):
     if horizon_s > 0.0:
         assert row["max_decel_mps2"] <= 3.5 and row["min_ttc_s"] >= 1.5
     else:
-        assert row["max_decel_mps2"] > 5.0 and row["min_ttc_s"] < 1.0
+        assert row["max_decel_mps2"] > 5.0 and row["min_ttc_s"] < 1.5
