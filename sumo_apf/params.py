@@ -327,6 +327,20 @@ class CarefulParams:
 
 
 @dataclass(frozen=True)
+class CurveParams:
+    """The speed the road's curves allow (beyond the paper, whose road is straight): the desired
+    speed is capped where a_y = v^2 kappa of the curves ahead would exceed a comfort bound
+    (planner/curve_speed.py)."""
+    ay_comfort_mps2: float = _p(2.0, "a_y,c", "m/s^2", "-", 0.0, 10.0,
+                                doc="largest lateral acceleration v^2 kappa the target speed allows "
+                                    "on a curve (2 m/s^2: the curve capability ISO 15622 asks of "
+                                    "ACC systems); 0: no curve speed limit")
+    decel_mps2: float = _p(1.0, "-", "m/s^2", "-", 0.0, 10.0, True,
+                           doc="deceleration with which the cap looks ahead: a curve's speed is "
+                               "reached by its start, v^2 <= v_c^2 + 2 b d; chosen (comfortable)")
+
+
+@dataclass(frozen=True)
 class Params:
     """All parameter groups; the group names are the first part of a dotted key."""
     safety: SafetyParams = field(default_factory=SafetyParams)
@@ -339,6 +353,7 @@ class Params:
     metrics: MetricsParams = field(default_factory=MetricsParams)
     sim: SimParams = field(default_factory=SimParams)
     careful: CarefulParams = field(default_factory=CarefulParams)
+    curve: CurveParams = field(default_factory=CurveParams)
 
 
 GROUPS: tuple[str, ...] = tuple(f.name for f in dataclasses.fields(Params))

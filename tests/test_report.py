@@ -23,7 +23,8 @@ def test_contract_columns_first_and_in_order():
     assert TRAJECTORY_COLUMNS[:len(contract)] == tuple(contract)
     assert len(set(TRAJECTORY_COLUMNS)) == len(TRAJECTORY_COLUMNS)
     assert ACTORS_COLUMNS == ("time_s", "id", "x_m", "y_m", "yaw_deg", "speed_mps", "lane_index",
-                              "length_m", "width_m")
+                              "length_m", "width_m", "s_m", "d_m")
+    assert {"s_m", "d_m"} <= set(TRAJECTORY_COLUMNS)
 
 
 def test_cell_formatting():

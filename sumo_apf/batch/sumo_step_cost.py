@@ -21,10 +21,11 @@ from pathlib import Path
 import numpy as np
 
 from sumo_apf.io.scenario import Scenario
+from sumo_apf.road_frame import RoadFrame
 from sumo_apf.sim import bridge as bridge_module
 from sumo_apf.sim.bridge import BridgeConfig, SumoBridge
 from sumo_apf.sim.episode import EGO_ID, _setup
-from sumo_apf.sim.network import VTYPES_FILE, load_network
+from sumo_apf.sim.network import VTYPES_FILE
 
 #: variant -> (sublane model, SSM device, context subscription)
 VARIANTS: dict[str, tuple[bool, bool, bool]] = {
@@ -74,10 +75,12 @@ def _edit(sublane: bool, ssm: bool, tmp: Path) -> Callable[[list[str]], list[str
 def _step_us(scenario: Scenario, seed: int, subscription: bool) -> float:
     """Mean wall time (us) of one ``simulationStep`` over the scenario's steps."""
     params = scenario.params
-    config = BridgeConfig.from_params(params, scenario.step_s, seed)
+    net = scenario.road.network()
+    config = BridgeConfig.from_params(params, scenario.step_s, seed, net_file=net.net_file,
+                                      route=net.route)
     rng = np.random.default_rng(seed)
     with SumoBridge(config) as bridge:
-        _setup(bridge, scenario, rng, load_network().road)
+        _setup(bridge, scenario, rng, RoadFrame(net.line, net.road))
         api = bridge.connection
         if not subscription:
             api.vehicle.unsubscribeContext(EGO_ID, bridge_module.tc.CMD_GET_VEHICLE_VARIABLE,

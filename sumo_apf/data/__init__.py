@@ -1,5 +1,6 @@
 """Data the commands need, shipped inside the package: the bundled two-lane road
-(``two_lane.net.xml``, built from ``networks/`` by ``networks/build.py``), the vehicle types
+(``two_lane.net.xml``) and two more roads a scenario can name (``curved_two_lane.net.xml``,
+``three_lane.net.xml``), all built from ``networks/`` by ``networks/build.py``, the vehicle types
 (``vtypes.rou.xml``), a sumo-gui configuration of both (``two_lane.sumocfg``) and the bench's
 scenario (``bench_overtake.toml``)."""
 from __future__ import annotations

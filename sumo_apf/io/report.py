@@ -42,16 +42,18 @@ TRAJECTORY_REQUIRED_COLUMNS: tuple[str, ...] = (
     "target_speed_mps", "mode")
 #: trajectory.csv: then our extras (solver status and time, the planner's lateral resultant force,
 #: the per-step gaps; the manoeuvre, the vehicle the planner follows or yields to, and the planned
-#: path: its points' X and Y, space-separated, to the millimetre)
+#: path: its points' X and Y, space-separated, to the millimetre; the position along the road: s
+#: along the route and d from lane 0's centre, positive to the left)
 TRAJECTORY_COLUMNS: tuple[str, ...] = TRAJECTORY_REQUIRED_COLUMNS + (
     "mpc_status", "mpc_solve_ms", "force_y_n", "min_gap_m", "leader_gap_m",
-    "manoeuvre", "focus_id", "plan_x_m", "plan_y_m")
+    "manoeuvre", "focus_id", "plan_x_m", "plan_y_m", "s_m", "d_m")
 #: trajectory.csv's columns of text (the others are numbers)
 TRAJECTORY_TEXT_COLUMNS: tuple[str, ...] = ("mode", "mpc_status", "manoeuvre", "focus_id",
                                             "plan_x_m", "plan_y_m")
 #: actors.csv
 ACTORS_COLUMNS: tuple[str, ...] = (
-    "time_s", "id", "x_m", "y_m", "yaw_deg", "speed_mps", "lane_index", "length_m", "width_m")
+    "time_s", "id", "x_m", "y_m", "yaw_deg", "speed_mps", "lane_index", "length_m", "width_m",
+    "s_m", "d_m")
 
 
 def format_cell(value: Any) -> str:

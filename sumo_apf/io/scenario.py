@@ -24,7 +24,15 @@ import numpy as np
 from sumo_apf.errors import InputError
 from sumo_apf.io.toml_compat import read_toml_file
 from sumo_apf.params import ParamError, Params, build_params, is_param_key, known_keys
-from sumo_apf.sim.network import ACTOR_VTYPES, load_network, vtype_defaults
+from sumo_apf.sim.network import (
+    ACTOR_VTYPES,
+    NET_FILE,
+    Network,
+    RoadError,
+    load_network,
+    resolve_net_file,
+    vtype_defaults,
+)
 from sumo_apf.sim.scripted_actors import LANE_CHANGE, MANEUVER_KINDS, SPEED, Maneuver, speed_at, speed_pieces
 
 PLANNERS = ("improved_apf", "classic_apf", "sumo", "careful_driver")
@@ -47,7 +55,7 @@ BACKGROUND_ID = re.compile(r"(?:pf|bg)[0-9]+\.[0-9]+")
 _LINE_BREAK = re.compile(r"[\x00-\x1f\x7f\u2028\u2029\x85]")  # control characters, line separators
 
 _TOP = {"name": str, "duration_s": float, "step_s": float, "ego": dict, "actors": list,
-        "traffic": dict, "planner": dict, "params": dict}
+        "traffic": dict, "planner": dict, "params": dict, "road": dict}
 _EGO = {"lane": int, "speed_kmh": float, "start_m": float}
 _ACTOR = {"id": str, "lane": int, "offset_m": "range", "speed_kmh": "range", "behavior": str,
           "vtype": str, "length_m": float, "width_m": float, "mass_kg": float, "decel_mps2": float,
@@ -59,6 +67,7 @@ _MANEUVER_KEYS = {LANE_CHANGE: ("to_lane", "lateral_speed_mps"), SPEED: ("to_kmh
 _TRAFFIC = {"flow_vph_per_lane": float, "speed_kmh": float, "speed_std_kmh": float,
             "clear_m": float}
 _PLANNER = {"kind": str}
+_ROAD = {"net_file": str, "route": list}
 
 
 @dataclass(frozen=True)
@@ -107,6 +116,18 @@ class TrafficSpec:
 
 
 @dataclass(frozen=True)
+class RoadSpec:
+    """The road: a SUMO network and the route of edges the ego drives along (None: the network's
+    one unbranched chain of edges). Default: the bundled straight two-lane road."""
+    net_file: Path = NET_FILE
+    route: tuple[str, ...] | None = None
+
+    def network(self) -> Network:
+        """Its road model (read once per process and cached)."""
+        return load_network(self.net_file, self.route)
+
+
+@dataclass(frozen=True)
 class Scenario:
     """A validated scenario file with its overrides applied."""
     name: str
@@ -118,6 +139,7 @@ class Scenario:
     traffic: TrafficSpec
     planner_kind: str
     params: Params
+    road: RoadSpec = RoadSpec()
 
     @property
     def n_steps(self) -> int:
@@ -180,7 +202,8 @@ def is_valid_key(key: str) -> bool:
         if len(parts) == 4 and parts[1] == "maneuvers":  # actors.CI.maneuvers.0.at_s
             return parts[2].isdigit() and parts[3] in _MANEUVER
         return len(parts) == 2 and parts[1] in _ACTOR and parts[1] != "maneuvers"
-    tables: dict[str, Mapping[str, Any]] = {"ego": _EGO, "traffic": _TRAFFIC, "planner": _PLANNER}
+    tables: dict[str, Mapping[str, Any]] = {"ego": _EGO, "traffic": _TRAFFIC, "planner": _PLANNER,
+                                            "road": _ROAD}
     schema = tables.get(head)
     return schema is not None and rest in schema
 
@@ -246,7 +269,11 @@ def parse_scenario(raw: dict[str, Any], path: Path) -> Scenario:
     _check_step(src, top["step_s"])
     if top["step_s"] > top["duration_s"]:
         raise InputError(f"{src}: step_s: {top['step_s']} is longer than duration_s")
-    net = load_network()
+    road = _road(src, path, top.get("road", {}))
+    try:
+        net = road.network()
+    except RoadError as err:
+        raise InputError(f"{src}: {err.key}: {err}") from None
     n_lanes = net.road.n_lanes
 
     ego_raw = _table(src, "ego.", top["ego"], _EGO)
@@ -284,7 +311,22 @@ def parse_scenario(raw: dict[str, Any], path: Path) -> Scenario:
         raise InputError(f"{src}: mpc.n_p: horizon longer than the episode")
     return Scenario(name=top["name"], path=path, duration_s=top["duration_s"],
                     step_s=top["step_s"], ego=ego, actors=actors, traffic=traffic,
-                    planner_kind=kind, params=params)
+                    planner_kind=kind, params=params, road=road)
+
+
+def _road(src: str, path: Path, raw: Any) -> RoadSpec:
+    """The [road] table: ``net_file`` relative to the scenario file (or a packaged network's
+    name), ``route`` a list of edge ids."""
+    table = _table(src, "road.", raw, _ROAD)
+    if not table:
+        return RoadSpec()
+    if "net_file" not in table:
+        raise InputError(f"{src}: road.net_file: missing")
+    route = table.get("route")
+    if route is not None and not (route and all(isinstance(e, str) and e for e in route)):
+        raise InputError(f"{src}: road.route: expected a non-empty list of edge ids, got {route!r}")
+    return RoadSpec(resolve_net_file(table["net_file"], path.parent),
+                    tuple(route) if route is not None else None)
 
 
 def _check_lane(src: str, key: str, lane: int, n_lanes: int) -> None:

@@ -34,8 +34,9 @@ import traci
 from libsumo import constants as tc
 
 from sumo_apf.params import Params
+from sumo_apf.road_frame import RoadFrame
 from sumo_apf.sim.frames import front_bumper, nav_angle_deg
-from sumo_apf.sim.network import NET_FILE, VTYPES_FILE, load_network
+from sumo_apf.sim.network import NET_FILE, VTYPES_FILE, Network, RoadError, load_network
 from sumo_apf.sim.sumo_paths import binary
 from sumo_apf.vehicle.state import EgoState
 
@@ -90,7 +91,7 @@ class BridgeConfig:
     route_files: tuple[Path, ...] = ()  # extra route files, loaded after the packaged vtypes
     begin_s: float = 0.0
     outputs: SumoOutputs | None = None
-    edge_id: str = "road"
+    route: tuple[str, ...] | None = None  # the road's edges (None: the network's one chain)
     gui_args: tuple[str, ...] = ()  # sumo-gui's own options (sim/gui_view.py: window, settings)
 
     @classmethod
@@ -117,7 +118,8 @@ class TypeInfo(NamedTuple):
 
 @dataclass(frozen=True)
 class VehicleSpec:
-    """A vehicle to place now, on ``lane`` with its centre at ``x_centre_m``. ``constant``: holds
+    """A vehicle to place now, on ``lane`` with its centre at ``x_centre_m`` along the route.
+    ``constant``: holds
     speed and lane exactly (speedMode 0, laneChangeMode 0); else an ordinary SUMO driver (Krauss,
     SL2015) whose desired speed is ``speed_mps``. Sizes, deceleration and mass: the vType's where
     None."""
@@ -186,7 +188,9 @@ class SumoBridge:
         self._mass_kg: dict[str, float] = {}  # per-vehicle overrides
         self._decel_mps2: dict[str, float] = {}
         self._lengths: dict[str, float] = {}  # scripted actors' lengths, read once
-        self.route_id = "r_" + config.edge_id
+        self.route_id = "r_road"
+        self.network: Network | None = None  # the road model, read at start
+        self.frame: RoadFrame | None = None  # its road frame (sensing converts into it)
         self.n_lanes = 0
         self.road_length_m = 0.0
         self.lane_speed_mps: list[float] = []  # each lane's speed limit
@@ -204,11 +208,10 @@ class SumoBridge:
         if self._api is not None:
             raise SumoError("SUMO bridge already started")
         try:
-            net = load_network(Path(self.config.net_file))
-        except ValueError as e:
+            net = load_network(Path(self.config.net_file), self.config.route)
+        except RoadError as e:
             raise SumoError(str(e)) from e
-        if net.edge_id != self.config.edge_id:
-            raise SumoError(f"network {self.config.net_file} has no edge {self.config.edge_id!r}")
+        self.network, self.frame = net, RoadFrame(net.line, net.road)
         self.n_lanes, self.road_length_m = net.road.n_lanes, net.length_m
         self.lane_speed_mps = list(net.lane_speeds_mps)
         cmd = sumo_command(self.config)
@@ -232,7 +235,7 @@ class SumoBridge:
             SumoBridge._libsumo_open = True
             self._api = libsumo
         try:
-            self._api.route.add(self.route_id, [self.config.edge_id])
+            self._api.route.add(self.route_id, list(net.route))
         except _SUMO_ERRORS as e:
             self.close()
             raise SumoError(f"network {self.config.net_file}: {_one_line(e)}") from e
@@ -307,8 +310,8 @@ class SumoBridge:
 
     def insert(self, veh_id: str, vtype: str, lane: int, front_m: float, speed_mps: float,
                length_m: float | None = None, width_m: float | None = None) -> None:
-        """add + moveTo: in the network now, front bumper at ``front_m``, at ``speed_mps``
-        (no insertion checks; sizes: the vType's where None)."""
+        """add + moveTo: in the network now, front bumper at ``front_m`` along the route (on the
+        lane's centre), at ``speed_mps`` (no insertion checks; sizes: the vType's where None)."""
         api = self._require()
         if not (isinstance(lane, int) and 0 <= lane < self.n_lanes):
             raise SumoError(f"vehicle {veh_id!r}: lane {lane!r} not on the road "
@@ -318,14 +321,17 @@ class SumoBridge:
             raise SumoError(f"vehicle {veh_id!r}: front bumper at {front_m:.2f} m, length "
                             f"{length:.2f} m, speed {speed_mps} m/s is not on the "
                             f"{self.road_length_m:.0f} m road")
+        net = self._network()
+        lane_id, pos = net.lane_position(front_m, lane)
+        depart_pos = pos if lane_id in net.edges[0].lane_ids else 0.0  # on the route's first edge
         try:
             api.vehicle.add(veh_id, self.route_id, vtype, depart="now", departLane=str(lane),
-                            departPos=repr(front_m), departSpeed="0")
+                            departPos=repr(depart_pos), departSpeed="0")
             if length_m is not None:
                 api.vehicle.setLength(veh_id, length_m)
             if width_m is not None:
                 api.vehicle.setWidth(veh_id, width_m)
-            api.vehicle.moveTo(veh_id, f"{self.config.edge_id}_{lane}", front_m)
+            api.vehicle.moveTo(veh_id, lane_id, pos)
             api.vehicle.setPreviousSpeed(veh_id, speed_mps)
         except _SUMO_ERRORS as e:
             raise SumoError(f"vehicle {veh_id!r} rejected: {_one_line(e)}") from e
@@ -543,6 +549,11 @@ class SumoBridge:
     def actor_present(self, veh_id: str) -> bool:
         """True while ``veh_id`` is in the network."""
         return veh_id in self._require().vehicle.getIDList()
+
+    def _network(self) -> Network:
+        if self.network is None:
+            raise SumoError("SUMO bridge is not started")
+        return self.network
 
     def _require(self) -> Any:
         if self._api is None:

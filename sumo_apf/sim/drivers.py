@@ -3,7 +3,12 @@ pushed into SUMO), the reference driver (``careful_driver``: UN R157's careful h
 the same bicycle model, the lateral MPC keeping its lane centre) or SUMO itself (the ``sumo``
 baseline, Krauss + SL2015), behind one contract: ``observe(ego, sensed, t) -> EgoState`` (the
 ego's state this step), ``decide(snap) -> Decision``, ``move(ego, decision) -> next EgoState``
-(None: SUMO moves the ego itself). No driver steps SUMO: the episode loop does."""
+(None: SUMO moves the ego itself). No driver steps SUMO: the episode loop does.
+
+The snapshot is in the road frame (:mod:`sumo_apf.road_frame`); ``observe`` and ``move`` work in
+network coordinates. The lateral MPC tracks the plan in the ego's local frame
+(``RoadFrame.for_tracking``: the road's curvature as feed-forward); the Decision's reference point
+and path are in network coordinates."""
 from __future__ import annotations
 
 import math
@@ -20,6 +25,7 @@ from sumo_apf.planner.careful_driver import BRAKE, CarefulDriver
 from sumo_apf.planner.classic_apf import ClassicApfPlanner
 from sumo_apf.planner.improved_apf import ImprovedApfPlanner
 from sumo_apf.planner.plan import LC, LK, Plan
+from sumo_apf.road_frame import RoadFrame
 from sumo_apf.sim.bridge import SumoError
 from sumo_apf.sim.frames import front_bumper
 from sumo_apf.sim.sensing import Sensed
@@ -71,7 +77,9 @@ class StackDriver:
 
     senses_leader = False
 
-    def __init__(self, params: Params, planner_kind: str, dt_s: float, watch: Stopwatch) -> None:
+    def __init__(self, params: Params, planner_kind: str, frame: RoadFrame, dt_s: float,
+                 watch: Stopwatch) -> None:
+        self.frame = frame
         planner_cls = ImprovedApfPlanner if planner_kind == "improved_apf" else ClassicApfPlanner
         self.planner = planner_cls(params, dt_s)
         self.mpc = LateralMpc(params, dt_s)
@@ -89,19 +97,20 @@ class StackDriver:
         """Plan, then both trackers."""
         plan = self.planner.plan(snap)
         self._watch.lap("planner")
-        steer, mpc_debug = self.mpc.update(snap.ego, plan)
+        steer, mpc_debug = self.mpc.update(*self.frame.for_tracking(snap.ego, plan))
         self._watch.lap("mpc")
         accel, _ = self.pid.update(snap.ego.vx_mps, plan.target_speed_mps)
         self._watch.lap("fuzzy_pid")
         ax, ay = self.model.accelerations(snap.ego, steer)
         focus = plan.debug.get("focus", math.nan)
         focus_id = snap.obstacles[int(focus)].id if math.isfinite(focus) else ""
-        return Decision(steer_rad=steer, ax_mps2=ax, ay_mps2=ay, ref_x_m=float(plan.x_m[1]),
-                        ref_y_m=float(plan.y_m[1]), target_speed_mps=plan.target_speed_mps,
+        path_x, path_y, _ = self.frame.to_network(plan.x_m, plan.y_m)
+        return Decision(steer_rad=steer, ax_mps2=ax, ay_mps2=ay, ref_x_m=float(path_x[1]),
+                        ref_y_m=float(path_y[1]), target_speed_mps=plan.target_speed_mps,
                         mode=plan.mode, accel_demand_mps2=accel, mpc_status=mpc_debug.status,
                         mpc_solve_ms=mpc_debug.solve_ms,
                         force_y_n=float(plan.debug.get("F_y", math.nan)),
-                        path_x_m=plan.x_m, path_y_m=plan.y_m, focus_id=focus_id,
+                        path_x_m=path_x, path_y_m=path_y, focus_id=focus_id,
                         focus_range_m=float(plan.debug.get("focus_r_m", math.nan)),
                         following=bool(focus_id) and plan.mode == LK
                         and (plan.debug.get("following", 0.0) > 0.0  # eq (44)'s latch
@@ -122,7 +131,8 @@ class CarefulStackDriver(StackDriver):
     regulation's 0.774 g (the vehicle's ``brake_max_mps2`` is raised to it where lower) with the
     drive lag ``careful.drive_lag_s``."""
 
-    def __init__(self, params: Params, dt_s: float, watch: Stopwatch) -> None:
+    def __init__(self, params: Params, frame: RoadFrame, dt_s: float, watch: Stopwatch) -> None:
+        self.frame = frame
         care = params.careful
         vehicle = replace(params.vehicle, drive_lag_s=care.drive_lag_s,
                           brake_max_mps2=max(params.vehicle.brake_max_mps2,
@@ -144,13 +154,14 @@ class CarefulStackDriver(StackDriver):
         plan = Plan(x_m=ego.x_m + ego.vx_mps * self.dt_s * k, y_m=np.full(k.size, y_ref),
                     yaw_rad=np.zeros(k.size), target_speed_mps=long.target_speed_mps, mode=LK,
                     target_lane=snap.home_lane)
-        steer, mpc_debug = self.mpc.update(ego, plan)
+        steer, mpc_debug = self.mpc.update(*self.frame.for_tracking(ego, plan))
         self._watch.lap("mpc")
         ax, ay = self.model.accelerations(ego, steer)
-        return Decision(steer_rad=steer, ax_mps2=ax, ay_mps2=ay, ref_x_m=float(plan.x_m[1]),
-                        ref_y_m=y_ref, target_speed_mps=long.target_speed_mps, mode=LK,
+        path_x, path_y, _ = self.frame.to_network(plan.x_m, plan.y_m)
+        return Decision(steer_rad=steer, ax_mps2=ax, ay_mps2=ay, ref_x_m=float(path_x[1]),
+                        ref_y_m=float(path_y[1]), target_speed_mps=long.target_speed_mps, mode=LK,
                         accel_demand_mps2=long.accel_mps2, mpc_status=mpc_debug.status,
-                        mpc_solve_ms=mpc_debug.solve_ms, path_x_m=plan.x_m, path_y_m=plan.y_m,
+                        mpc_solve_ms=mpc_debug.solve_ms, path_x_m=path_x, path_y_m=path_y,
                         focus_id=long.hazard_id,
                         following=long.target_speed_mps
                         < snap.desired_speed_mps - _FOLLOWING_MARGIN_MPS,
@@ -209,12 +220,12 @@ class SumoDriver:
         return None
 
 
-def make_driver(params: Params, planner_kind: str, road: Road, dt_s: float,
+def make_driver(params: Params, planner_kind: str, frame: RoadFrame, dt_s: float,
                 watch: Stopwatch) -> StackDriver | SumoDriver:
-    """The driver for a scenario's ``planner.kind``."""
+    """The driver for a scenario's ``planner.kind`` on the road of ``frame``."""
     if planner_kind == "sumo":
-        return SumoDriver(params, road, watch)
+        return SumoDriver(params, frame.road, watch)
     if planner_kind == "careful_driver":
-        return CarefulStackDriver(params, dt_s, watch)
-    return StackDriver(params, planner_kind, dt_s, watch)
+        return CarefulStackDriver(params, frame, dt_s, watch)
+    return StackDriver(params, planner_kind, frame, dt_s, watch)
 

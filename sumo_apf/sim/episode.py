@@ -5,6 +5,11 @@ assess safety on the true states (our footprint test decides ``collision``), dec
 trackers through optional imperfect perception, or SUMO for the baseline), dynamics (our model
 moves the ego), push (its pose to SUMO), step (SUMO), record. SUMO's drivers react to the ego with
 one step of lag: SUMO updates every driver from the previous step's positions.
+
+Frames: the ego's dynamics, SUMO and the collision test work in network coordinates; the planner's
+snapshot, the leader, the road edges and the metrics in the road frame (:mod:`sumo_apf.road_frame`:
+X = s along the route, Y across it), so the paper's method works along any road. The target speed
+is capped by the curves ahead (:mod:`sumo_apf.planner.curve_speed`).
 """
 from __future__ import annotations
 
@@ -19,10 +24,11 @@ import numpy as np
 from sumo_apf.analysis import conflicts, footprint, metrics
 from sumo_apf.io import report
 from sumo_apf.io.scenario import Scenario, resolve_actors
+from sumo_apf.planner.curve_speed import curve_speed_limit_mps
+from sumo_apf.road_frame import RoadFrame
 from sumo_apf.sim.bridge import SUMO_OUTPUT_FILES, BridgeConfig, SumoBridge, SumoError, SumoOutputs, VehicleSpec
 from sumo_apf.sim.drivers import Decision, make_driver
 from sumo_apf.sim.gui_view import GuiView
-from sumo_apf.sim.network import load_network
 from sumo_apf.sim.perception import Perception
 from sumo_apf.sim.run_info import write_run_info
 from sumo_apf.sim.scripted_actors import ActorScript, ScriptedActor
@@ -33,7 +39,7 @@ from sumo_apf.snapshot import Snapshot
 from sumo_apf.vehicle.state import EgoState
 
 EGO_ID = "ego"
-#: The episode ends (status ok) when the ego's front bumper would come this close to the road's
+#: The episode ends (status ok) when the ego's front bumper would come this close to the route's
 #: end in the next step: SUMO removes a vehicle whose front passes it (the ``sumo`` baseline), and
 #: our ego must not drive on off the network either. Covers SUMO's acceleration within a step.
 ROAD_END_MARGIN_M = 1.0
@@ -64,8 +70,10 @@ def _points(values: np.ndarray | None) -> str:
 class _Recorder:
     """Preallocated per-step arrays of the trajectory and the safety inputs of the metrics."""
 
-    def __init__(self, n_steps: int, keep_tables: bool, actors_radius_m: float) -> None:
+    def __init__(self, n_steps: int, keep_tables: bool, actors_radius_m: float,
+                 frame: RoadFrame) -> None:
         self.n = 0
+        self.frame = frame
         self.cols = {c: np.full(n_steps, np.nan) for c in report.TRAJECTORY_COLUMNS
                      if c not in report.TRAJECTORY_TEXT_COLUMNS}
         self.text: dict[str, list[str]] = {c: [] for c in report.TRAJECTORY_TEXT_COLUMNS
@@ -74,18 +82,21 @@ class _Recorder:
         self.safety = {"leader_speed_mps": np.full(n_steps, np.nan),
                        "n_vehicles": np.full(n_steps, np.nan),
                        "contact_speed_mps": np.full(n_steps, np.nan),
-                       "edge_margin_m": np.full(n_steps, np.nan)}
+                       "edge_margin_m": np.full(n_steps, np.nan),
+                       "road_yaw_rad": np.full(n_steps, np.nan)}  # heading relative to the road
         self.collided = np.zeros(n_steps, dtype=bool)
         self.keep_tables = keep_tables
         self.actors_radius_m = actors_radius_m
         self.vehicle_rows: list[tuple] = []  # (step, VehicleRow) of every vehicle sensed
 
-    def add(self, t: float, ego: EgoState, d: Decision, lane: int) -> None:
-        """One trajectory row (the state at t and what the driver did)."""
+    def add(self, t: float, ego: EgoState, d: Decision, lane: int, ego_road: EgoState) -> None:
+        """One trajectory row (the state at t, network and road frame, and what the driver did)."""
         k = self.n
         c = self.cols
         c["time_s"][k] = t
         c["x_m"][k], c["y_m"][k] = ego.x_m, ego.y_m
+        c["s_m"][k], c["d_m"][k] = ego_road.x_m, ego_road.y_m - self.frame.y0_m
+        self.safety["road_yaw_rad"][k] = ego_road.yaw_rad
         c["yaw_deg"][k] = math.degrees(ego.yaw_rad)
         c["speed_mps"][k] = ego.speed_mps
         c["vx_mps"][k], c["vy_mps"][k] = ego.vx_mps, ego.vy_mps
@@ -127,23 +138,27 @@ class _Recorder:
         table["plan_y_m"] = [_points(y) if kept else "" for _, y in self.paths[:n]]
         return table
 
-    def others(self) -> conflicts.OthersTrack:
-        """Every vehicle sensed, one row per vehicle and recorded step."""
+    def others(self) -> tuple[conflicts.OthersTrack, conflicts.OthersTrack]:
+        """Every vehicle sensed, one row per vehicle and recorded step: in network coordinates
+        and in the road frame."""
         rows = [r for r in self.vehicle_rows if r[0] < self.n]
-        cols: list[Any] = list(zip(*rows)) if rows else [() for _ in range(9)]
-        step, vid, x, y, yaw, speed, lane, length, width = (np.array(c) for c in cols)
-        return conflicts.OthersTrack(step=step, id=vid, x_m=x, y_m=y, yaw_rad=yaw,
-                                     speed_mps=speed, lane_index=lane, length_m=length,
-                                     width_m=width)
+        cols: list[Any] = list(zip(*rows)) if rows else [() for _ in range(12)]
+        step, vid, x, y, yaw, speed, lane, length, width, rx, ry, ryaw = (np.array(c) for c in cols)
+        common = dict(step=step, id=vid, speed_mps=speed, lane_index=lane, length_m=length,
+                      width_m=width)
+        return (conflicts.OthersTrack(x_m=x, y_m=y, yaw_rad=yaw, **common),
+                conflicts.OthersTrack(x_m=rx, y_m=ry, yaw_rad=ryaw, **common))
 
-    def actors(self, others: conflicts.OthersTrack) -> dict[str, Any]:
+    def actors(self, others: conflicts.OthersTrack, road_others: conflicts.OthersTrack
+               ) -> dict[str, Any]:
         """The actors table (column -> values): the vehicles within the radius of the ego's CG."""
         ex, ey = self.cols["x_m"][others.step], self.cols["y_m"][others.step]
         near = np.hypot(others.x_m - ex, others.y_m - ey) <= self.actors_radius_m
         table = {"time_s": self.cols["time_s"][others.step], "x_m": others.x_m,
                  "y_m": others.y_m, "yaw_deg": np.degrees(others.yaw_rad),
                  "speed_mps": others.speed_mps, "lane_index": others.lane_index,
-                 "length_m": others.length_m, "width_m": others.width_m, "id": others.id}
+                 "length_m": others.length_m, "width_m": others.width_m, "id": others.id,
+                 "s_m": road_others.x_m, "d_m": road_others.y_m - self.frame.y0_m}
         return {c: table[c][near] for c in report.ACTORS_COLUMNS}
 
 
@@ -186,25 +201,27 @@ def simulate(scenario: Scenario, seed: int, keep_tables: bool = True,
     wall0 = time.perf_counter()
     params, dt = scenario.params, scenario.step_s
     rng = np.random.default_rng(seed)
-    net = load_network()
+    net = scenario.road.network()
     road = net.road
+    frame = RoadFrame(net.line, road)
     vp = params.vehicle
     watch = Stopwatch(profile_s)
-    rec = _Recorder(scenario.n_steps, keep_tables, params.metrics.actors_radius_m)
+    rec = _Recorder(scenario.n_steps, keep_tables, params.metrics.actors_radius_m, frame)
     error, ssm_ttc = None, None
     resolution_m = params.metrics.contact_resolution_m
     before: tuple[tuple, dict[str, int], tuple] | None = None  # last step's ego box, ids, others
     view = view if gui else None
     config = BridgeConfig.from_params(params, dt, seed, gui=gui, outputs=sumo_outputs,
-                                      gui_args=view.sumo_gui_args() if view else ())
+                                      gui_args=view.sumo_gui_args() if view else (),
+                                      net_file=net.net_file, route=net.route)
     if sumo_outputs is not None:
         sumo_outputs.dir_path.mkdir(parents=True, exist_ok=True)
     try:
         with SumoBridge(config) as bridge:
-            ego, script = _setup(bridge, scenario, rng, road)
-            driver = make_driver(params, scenario.planner_kind, road, dt, watch)
+            ego, script = _setup(bridge, scenario, rng, frame)
+            driver = make_driver(params, scenario.planner_kind, frame, dt, watch)
             perception = Perception(params.perception, dt, rng)
-            desired = scenario.ego.speed_mps
+            cruise = scenario.ego.speed_mps
             if view:
                 view.attach(bridge, EGO_ID, road, dt)
             for k in range(scenario.n_steps):
@@ -212,12 +229,13 @@ def simulate(scenario: Scenario, seed: int, keep_tables: bool = True,
                 watch.start()
                 sensed = sense(bridge, ego_leader=driver.senses_leader)
                 ego = driver.observe(ego, sensed, bridge.time_s)
+                ego_road = frame.ego(ego)
                 watch.lap("sense")
-                seen = sensed.arrays
-                xs, ys, yaws, lens, wids = (seen.x_m, seen.y_m, seen.yaw_rad, seen.length_m,
-                                            seen.width_m)
+                seen = sensed.arrays  # road frame
+                xs, ys, yaws, lens, wids, vxs, vys = sensed.network_arrays()
                 speeds = np.hypot(seen.vx_mps, seen.vy_mps)
                 ego_box = footprint.ego_footprint(ego.x_m, ego.y_m, ego.yaw_rad, vp)
+                road_box = footprint.ego_footprint(ego_road.x_m, ego_road.y_m, ego_road.yaw_rad, vp)
                 others = footprint.Rect(xs, ys, yaws, lens, wids)
                 gaps = footprint.distance(ego_box, others) if len(xs) else np.array([math.inf])
                 min_gap = float(gaps.min())
@@ -230,12 +248,12 @@ def simulate(scenario: Scenario, seed: int, keep_tables: bool = True,
                 if hit:  # the relative speed to the vehicle touched (the nearest)
                     j = int(np.argmin(gaps))
                     vx_e, vy_e = ego.earth_velocity
-                    rec.safety["contact_speed_mps"][k] = math.hypot(vx_e - seen.vx_mps[j],
-                                                                    vy_e - seen.vy_mps[j])
+                    rec.safety["contact_speed_mps"][k] = math.hypot(vx_e - vxs[j], vy_e - vys[j])
                 rec.safety["edge_margin_m"][k] = float(metrics.edge_margin_m(
-                    ego_box[1], ego_box[2], vp.length_m, vp.width_m, road.y_right_m,
+                    road_box[1], road_box[2], vp.length_m, vp.width_m, road.y_right_m,
                     road.y_left_m))
-                lead_gap, lead_speed = metrics.leader(ego_box, others, speeds)
+                lead_gap, lead_speed = metrics.leader(
+                    road_box, footprint.Rect(seen.x_m, seen.y_m, seen.yaw_rad, lens, wids), speeds)
                 rec.cols["min_gap_m"][k] = min_gap
                 rec.cols["leader_gap_m"][k] = lead_gap
                 rec.safety["leader_speed_mps"][k] = lead_speed
@@ -243,14 +261,16 @@ def simulate(scenario: Scenario, seed: int, keep_tables: bool = True,
                 rec.collided[k] = hit
                 watch.lap("safety")
                 believed = perception.perceive(sensed.obstacles)
-                snap = Snapshot(time_s=t, ego=ego, obstacles=believed, road=road,
+                desired = min(cruise, curve_speed_limit_mps(net.line, ego_road.x_m, cruise,
+                                                            params.curve))
+                snap = Snapshot(time_s=t, ego=ego_road, obstacles=believed, road=road,
                                 desired_speed_mps=desired, home_lane=scenario.ego.lane,
                                 obstacle_arrays=sensed.arrays if believed is sensed.obstacles else None)
                 decision = driver.decide(snap)
                 if view:
                     view.update(k, ego, decision)
-                off_road = not road.y_right_m <= ego.y_m <= road.y_left_m
-                at_end = _reaches_road_end(ego_box, ego.speed_mps, dt, net.length_m)
+                off_road = not road.y_right_m <= ego_road.y_m <= road.y_left_m
+                at_end = _reaches_road_end(road_box, ego.speed_mps, dt, net.length_m)
                 timed_out = timeout_s is not None and time.perf_counter() - wall0 > timeout_s
                 nxt = None
                 if not (hit or off_road or at_end or timed_out):
@@ -262,12 +282,13 @@ def simulate(scenario: Scenario, seed: int, keep_tables: bool = True,
                     bridge.step()
                     watch.lap("sumo_step")
                 rec.add_vehicles(sensed.vehicles)
-                rec.add(t, ego, decision, road.lane_of(ego.y_m))
+                rec.add(t, ego, decision, road.lane_of(ego_road.y_m), ego_road)
                 watch.lap("record")
                 if hit:  # the episode ends; episode_row reports status "collision"
                     break
                 if off_road:
-                    raise EgoLeftRoad(f"ego left the road at t = {t:.2f} s (y = {ego.y_m:.2f} m)")
+                    raise EgoLeftRoad(f"ego left the road at t = {t:.2f} s (d = "
+                                      f"{ego_road.y_m - frame.y0_m:.2f} m from lane 0's centre)")
                 if at_end:
                     break  # status ok; sim_time_s is the time on the road
                 if timed_out:
@@ -308,19 +329,20 @@ def _contact_since(before: tuple[tuple, dict[str, int], tuple], ego_box: tuple,
 
 
 def _reaches_road_end(ego_box: tuple, speed_mps: float, dt: float, road_length_m: float) -> bool:
-    """Whether the ego's front bumper would reach the road's end (x along the road) in the next
-    step, within ROAD_END_MARGIN_M."""
+    """Whether the ego's front bumper would reach the route's end in the next step, within
+    ROAD_END_MARGIN_M (``ego_box`` in the road frame: x along the route)."""
     x, _, yaw, length, _ = ego_box
     front_x = x + 0.5 * length * math.cos(yaw)
     return front_x + max(speed_mps, 0.0) * dt + ROAD_END_MARGIN_M >= road_length_m
 
 
 def _setup(bridge: SumoBridge, scenario: Scenario, rng: np.random.Generator,
-           road) -> tuple[EgoState, ActorScript]:
+           frame: RoadFrame) -> tuple[EgoState, ActorScript]:
     """Places the actors, the ego and the background traffic (all in the network at t = 0, where
-    the scenario put them: ``start_m`` and the offsets are footprint centres) and returns the ego's
-    state (at its centre of gravity) at t = 0 (the SUMO-driven ego's is observed from SUMO) and
-    the actors' manoeuvres."""
+    the scenario put them: ``start_m`` and the offsets are footprint centres along the route) and
+    returns the ego's state (at its centre of gravity, network coordinates, along its lane) at
+    t = 0 (the SUMO-driven ego's is observed from SUMO) and the actors' manoeuvres."""
+    road = frame.road
     spec = scenario.ego
     vp = scenario.params.vehicle
     half_ego = 0.5 * vp.length_m
@@ -342,7 +364,7 @@ def _setup(bridge: SumoBridge, scenario: Scenario, rng: np.random.Generator,
         elif a.spec.behavior == "sumo":
             sumo_maneuvers += [(a.spec.id, m) for m in a.spec.maneuvers]
     script = ActorScript(scripted, sumo_maneuvers, road.lane_centre_m, scenario.duration_s,
-                         scenario.step_s)
+                         scenario.step_s, frame.to_network)
     bridge.add_ego(EGO_ID, spec.lane, cg_x, spec.speed_mps, scenario.planner_kind == "sumo")
     traffic = scenario.traffic
     if traffic.flow_vph_per_lane > 0:
@@ -350,8 +372,8 @@ def _setup(bridge: SumoBridge, scenario: Scenario, rng: np.random.Generator,
             traffic.flow_vph_per_lane, traffic.speed_kmh / 3.6, traffic.speed_std_kmh / 3.6,
             scenario.duration_s, ego_x_m=spec.start_m, keep_clear_m=traffic.clear_m,
             occupied_m=tuple(occupied)), rng)
-    return EgoState(x_m=cg_x, y_m=road.lane_centre_m(spec.lane), yaw_rad=0.0,
-                    vx_mps=spec.speed_mps), script
+    x0, y0, yaw0 = frame.to_network(cg_x, road.lane_centre_m(spec.lane), 0.0)
+    return EgoState(x_m=float(x0), y_m=float(y0), yaw_rad=float(yaw0), vx_mps=spec.speed_mps), script
 
 
 def _result(scenario: Scenario, seed: int, rec: _Recorder, error: str | None,
@@ -361,7 +383,7 @@ def _result(scenario: Scenario, seed: int, rec: _Recorder, error: str | None,
     vp = scenario.params.vehicle
     mp = scenario.params.metrics
     traj = rec.trajectory()
-    others = rec.others()
+    others, road_others = rec.others()
     events: list[dict[str, Any]] = []
     if error is not None:
         row = metrics.error_row(scenario.name, scenario.planner_kind, seed, error)
@@ -369,9 +391,12 @@ def _result(scenario: Scenario, seed: int, rec: _Recorder, error: str | None,
                    wall_time_s=wall_s)
     else:
         n = rec.n
+        # the metrics along the road: the ego and the others in the road frame
+        along = dict(traj, x_m=traj["s_m"], y_m=traj["d_m"] + rec.frame.y0_m,
+                     yaw_deg=np.degrees(rec.safety["road_yaw_rad"][:n]))
         track = metrics.EgoTrack(
-            time_s=traj["time_s"], x_m=traj["x_m"], y_m=traj["y_m"],
-            yaw_rad=np.radians(traj["yaw_deg"]), speed_mps=traj["speed_mps"],
+            time_s=traj["time_s"], x_m=along["x_m"], y_m=along["y_m"],
+            yaw_rad=rec.safety["road_yaw_rad"][:n], speed_mps=traj["speed_mps"],
             ay_mps2=traj["ay_mps2"], steer_rad=np.radians(traj["steer_deg"]),
             sideslip_rad=np.radians(traj["sideslip_deg"]), jerk_mps3=traj["jerk_mps3"],
             lane_index=traj["lane_index"], min_gap_m=traj["min_gap_m"],
@@ -382,10 +407,10 @@ def _result(scenario: Scenario, seed: int, rec: _Recorder, error: str | None,
             edge_margin_m=rec.safety["edge_margin_m"][:n])
         found = metrics.episode_metrics(track, dt, mp.ttc_threshold_s, road_length_m, n_lanes)
         found.update(metrics.extra_metrics(track))
-        ego = conflicts.EgoMotion.from_trajectory(traj, vp.length_m, vp.width_m,
+        ego = conflicts.EgoMotion.from_trajectory(along, vp.length_m, vp.width_m,
                                                   vp.centre_ahead_of_cg_m)
-        series = conflicts.conflict_series(ego, others)
-        events = conflicts.near_miss_events(ego, others, series, conflicts.Thresholds(
+        series = conflicts.conflict_series(ego, road_others)
+        events = conflicts.near_miss_events(ego, road_others, series, conflicts.Thresholds(
             mp.ttc_threshold_s, mp.lat_gap_threshold_m, mp.pet_threshold_s))
         found.update(conflicts.conflict_metrics(series, len(events)))
         if mp.tet_all_conflicts:  # TET/TIT over the ego's TTC to any vehicle
@@ -396,7 +421,8 @@ def _result(scenario: Scenario, seed: int, rec: _Recorder, error: str | None,
                                   vp.width_m, rec.n * dt, wall_s)
     if not keep_tables:
         return EpisodeResult(row=row)
-    return EpisodeResult(row=row, trajectory=traj, actors=rec.actors(others), events=events)
+    return EpisodeResult(row=row, trajectory=traj, actors=rec.actors(others, road_others),
+                         events=events)
 
 
 def write_outputs(out_dir: Path, result: EpisodeResult, plots: bool, scenario: Scenario,
@@ -414,6 +440,19 @@ def write_outputs(out_dir: Path, result: EpisodeResult, plots: bool, scenario: S
     report.write_csv(staging / "metrics.csv", metrics.METRICS_COLUMNS, [result.row])
     if plots and len(result.trajectory["time_s"]):
         from sumo_apf.analysis import plots as figures
-        figures.plot_episode(staging, result.trajectory, result.actors, load_network().road,
-                             scenario.params.vehicle)
+        net = scenario.road.network()
+        frame = RoadFrame(net.line, net.road)
+        figures.plot_episode(staging, _along_road(result.trajectory, frame),
+                             _along_road(result.actors, frame), net.road, scenario.params.vehicle)
     return report.commit_outputs(out_dir)
+
+
+def _along_road(table: dict[str, Any], frame: RoadFrame) -> dict[str, Any]:
+    """A trajectory or actors table with its positions along the road (x_m = s, y_m = d + the Y of
+    lane 0's centre: the road frame), for the figures; on the bundled road they are the same."""
+    out = dict(table, x_m=np.asarray(table["s_m"]),
+               y_m=np.asarray(table["d_m"], dtype=float) + frame.y0_m)
+    if "ref_x_m" in table:
+        s, d = frame.s_d(table["ref_x_m"], table["ref_y_m"])
+        out.update(ref_x_m=s, ref_y_m=d + frame.y0_m)
+    return out

@@ -1,5 +1,13 @@
 """The road network: where the packaged files are, and the one reader of a .net.xml (sumolib)
-that gives the Road the planner sees and the lanes the bridge needs."""
+that gives the road model: the route's edges, its lanes (count, width, speed limits), the centre
+line of lane 0 along the route (the Frenet reference line, :mod:`sumo_apf.frenet`), and the
+placement of a position along the route on a lane (edge, lane position).
+
+Along the route, s is the arc length of lane 0's centre line over the route's edges, the gaps
+between consecutive edges (junctions) included; on networks whose edges meet at their ends (the
+packaged ones) that is the sum of lane 0's lengths. Every route edge has the same number of lanes
+(2 to 5) of one width; lane k's centre lies at d = k * width.
+"""
 from __future__ import annotations
 
 import functools
@@ -8,54 +16,178 @@ from dataclasses import dataclass
 from pathlib import Path
 from xml.sax import SAXException
 
+import numpy as np
 import sumolib
 
 from sumo_apf.data import data_file
+from sumo_apf.frenet import ReferenceLine
 from sumo_apf.snapshot import Road
 
 NET_FILE = data_file("two_lane.net.xml")
 VTYPES_FILE = data_file("vtypes.rou.xml")
+#: the networks shipped in the package, by the name a scenario's ``road.net_file`` may give
+PACKAGED_NETS = ("two_lane", "curved_two_lane", "three_lane")
+MIN_LANES, MAX_LANES = 2, 5
+#: lanes of one road whose widths differ by less than this count as equally wide
+_WIDTH_TOLERANCE_M = 1e-3
+
+
+class RoadError(ValueError):
+    """A network or route that cannot be used; ``key`` is the scenario key it concerns."""
+
+    def __init__(self, key: str, message: str) -> None:
+        super().__init__(message)
+        self.key = key
+
+
+@dataclass(frozen=True)
+class EdgeLanes:
+    """One route edge: its id and, per lane, the lane id and where the lane starts and ends along
+    that lane's own centre line over the route."""
+    edge_id: str
+    lane_ids: tuple[str, ...]
+    lane_start_m: tuple[float, ...]
+    lane_end_m: tuple[float, ...]
 
 
 @dataclass(frozen=True)
 class Network:
-    """Facts of the straight road read from the .net.xml: one edge, lanes along +X."""
-    edge_id: str
+    """The road model of a network and route (see the module docstring)."""
+    net_file: Path
+    route: tuple[str, ...]
     length_m: float
     road: Road
     lane_speeds_mps: tuple[float, ...]
+    line: ReferenceLine                     # lane 0's centre line along the route
+    lane_lines: tuple[ReferenceLine, ...]   # every lane's centre line along the route
+    edges: tuple[EdgeLanes, ...]
+
+    @property
+    def edge_id(self) -> str:
+        """The route's first edge."""
+        return self.route[0]
 
     @property
     def speed_limit_mps(self) -> float:
         """The right-hand lane's speed limit."""
         return self.lane_speeds_mps[0]
 
+    def lane_position(self, s_m: float, lane: int) -> tuple[str, float]:
+        """The SUMO lane id and lane position of the point at ``s_m`` along the route on ``lane``'s
+        centre (a point in a junction between two edges goes to the start of the next edge)."""
+        x, y = self.line.xy(s_m, lane * self.road.lane_width_m)
+        s_lane = float(self.lane_lines[lane].frenet(x, y)[0])
+        for e in self.edges:
+            if s_lane <= e.lane_end_m[lane]:
+                pos = min(max(s_lane - e.lane_start_m[lane], 0.0),
+                          e.lane_end_m[lane] - e.lane_start_m[lane])
+                return e.lane_ids[lane], pos
+        last = self.edges[-1]
+        return last.lane_ids[lane], last.lane_end_m[lane] - last.lane_start_m[lane]
 
-@functools.lru_cache(maxsize=4)
-def load_network(net_file: Path = NET_FILE) -> Network:
-    """Reads the edge's lanes (shapes, widths, lengths, speeds) of a straight single-edge network
-    with sumolib; ValueError (one line naming the file) where it is missing, not XML, or has no
-    edge with lanes (libsumo would crash the process on such a file instead of raising)."""
+    def edge_at(self, s_m: float) -> str:
+        """The route edge at ``s_m`` along lane 0 (the next one inside a junction)."""
+        for e in self.edges:
+            if s_m <= e.lane_end_m[0]:
+                return e.edge_id
+        return self.edges[-1].edge_id
+
+
+def resolve_net_file(value: str, base_dir: Path) -> Path:
+    """A scenario's ``road.net_file``: a path relative to ``base_dir`` (the scenario's folder), or
+    the name of a packaged network (:data:`PACKAGED_NETS`)."""
+    if value in PACKAGED_NETS:
+        return data_file(f"{value}.net.xml")
+    return (base_dir / value).resolve()
+
+
+@functools.lru_cache(maxsize=8)
+def load_network(net_file: Path = NET_FILE, route: tuple[str, ...] | None = None) -> Network:
+    """Reads the route's lanes (shapes, widths, speeds) with sumolib; RoadError (one line naming
+    the file and what is wrong) where the file is missing or not a network, an edge is unknown,
+    the route does not connect, lane counts or widths differ, or ``route`` is None and the
+    network is not one unbranched chain of edges (libsumo would crash the process on a broken
+    file instead of raising)."""
     net_file = Path(net_file)
     if not net_file.is_file():
-        raise ValueError(f"SUMO network not found: {net_file}")
+        raise RoadError("road.net_file", f"SUMO network not found: {net_file}")
     try:
         net = sumolib.net.readNet(str(net_file))
-    except (SAXException, ValueError, KeyError, TypeError) as e:
-        raise ValueError(f"SUMO network {net_file} is not readable: {' '.join(str(e).split())}") from e
+    except (SAXException, ValueError, KeyError, TypeError, AttributeError) as e:
+        raise RoadError("road.net_file", f"SUMO network {net_file} is not readable: "
+                        f"{' '.join(str(e).split())}") from e
     edges = [e for e in net.getEdges() if e.getFunction() != "internal" and e.getLanes()]
     if not edges:
-        raise ValueError(f"{net_file} is not a SUMO network with lanes")
-    edge = edges[0]
-    lanes = edge.getLanes()  # by index, 0 = rightmost
-    widths = {lane.getWidth() for lane in lanes}
-    if len(widths) != 1:
-        raise ValueError(f"{net_file}: lanes of unequal width {sorted(widths)}")
-    width = widths.pop()
-    right_centre_y = lanes[0].getShape()[0][1]
-    road = Road(y_right_m=right_centre_y - 0.5 * width, lane_width_m=width, n_lanes=len(lanes))
-    return Network(edge_id=edge.getID(), length_m=lanes[0].getLength(), road=road,
-                   lane_speeds_mps=tuple(lane.getSpeed() for lane in lanes))
+        raise RoadError("road.net_file", f"{net_file} is not a SUMO network with lanes")
+    chain = _route_edges(net, net_file, edges, route)
+    n_lanes = {len(e.getLanes()) for e in chain}
+    if len(n_lanes) != 1:
+        counts = ", ".join(f"{e.getID()!r}: {len(e.getLanes())}" for e in chain)
+        raise RoadError("road.route", f"{net_file}: the route's edges have different lane "
+                        f"counts ({counts})")
+    n = n_lanes.pop()
+    if not MIN_LANES <= n <= MAX_LANES:
+        raise RoadError("road.route", f"{net_file}: the route's edges have {n} lanes "
+                        f"(supported: {MIN_LANES} to {MAX_LANES})")
+    widths = sorted({lane.getWidth() for e in chain for lane in e.getLanes()})
+    if widths[-1] - widths[0] > _WIDTH_TOLERANCE_M:
+        raise RoadError("road.route", f"{net_file}: the route's lanes have unequal widths "
+                        f"{widths} m (one width is supported)")
+    width = widths[0]
+    lane_lines, starts, ends = [], [], []
+    for k in range(n):
+        points: list[tuple[float, float]] = []
+        lane_start, lane_end = [], []
+        length = 0.0
+        for edge in chain:
+            shape = [(float(p[0]), float(p[1])) for p in edge.getLanes()[k].getShape()]
+            if points:
+                length += float(np.hypot(shape[0][0] - points[-1][0], shape[0][1] - points[-1][1]))
+            lane_start.append(length)
+            length += float(np.sum(np.hypot(*np.diff(np.array(shape), axis=0).T)))
+            lane_end.append(length)
+            points += shape
+        lane_lines.append(ReferenceLine(np.array(points)))
+        starts.append(lane_start)
+        ends.append(lane_end)
+    line = lane_lines[0]
+    road = Road(y_right_m=-width, lane_width_m=width, n_lanes=n)
+    edge_lanes = tuple(EdgeLanes(e.getID(), tuple(lane.getID() for lane in e.getLanes()),
+                                 tuple(starts[k][i] for k in range(n)),
+                                 tuple(ends[k][i] for k in range(n)))
+                       for i, e in enumerate(chain))
+    return Network(net_file=net_file, route=tuple(e.getID() for e in chain),
+                   length_m=line.length_m, road=road,
+                   lane_speeds_mps=tuple(lane.getSpeed() for lane in chain[0].getLanes()),
+                   line=line, lane_lines=tuple(lane_lines), edges=edge_lanes)
+
+
+def _route_edges(net, net_file: Path, edges: list, route: tuple[str, ...] | None) -> list:
+    """The route's sumolib edges, checked: known and connected in order; without a route, the
+    network's one unbranched chain."""
+    if route is not None:
+        if not route:
+            raise RoadError("road.route", f"{net_file}: the route has no edges")
+        missing = [e for e in route if not net.hasEdge(e)]
+        if missing:
+            raise RoadError("road.route", f"{net_file} has no edge {missing[0]!r}")
+        chain = [net.getEdge(e) for e in route]
+        for a, b in zip(chain, chain[1:]):
+            if b not in a.getOutgoing():
+                raise RoadError("road.route", f"{net_file}: edge {b.getID()!r} does not follow "
+                                f"edge {a.getID()!r} (no connection)")
+        return chain
+    ids = {e.getID() for e in edges}
+    nexts = {e.getID(): [o for o in e.getOutgoing() if o.getID() in ids] for e in edges}
+    firsts = [e for e in edges if not any(e.getID() in (o.getID() for o in nexts[p])
+                                          for p in ids)]
+    chain = [firsts[0]] if len(firsts) == 1 else []
+    while chain and len(nexts[chain[-1].getID()]) == 1 and len(chain) <= len(edges):
+        chain.append(nexts[chain[-1].getID()][0])
+    if len(firsts) != 1 or len(chain) != len(edges) or nexts[chain[-1].getID()]:
+        raise RoadError("road.route", f"{net_file} is not one unbranched chain of edges: "
+                        "give road.route")
+    return chain
 
 
 #: The vTypes a scenario actor may name (``vtype``), and the attributes it inherits from them.

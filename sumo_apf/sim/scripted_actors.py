@@ -156,12 +156,14 @@ class ActorScript:
     """Runs the scenario's manoeuvres during an episode. Each step, before SUMO advances from
     t to t + dt, :meth:`before_step` pushes every scripted constant actor's pose at t + dt
     (``bridge.move_actor``) and hands the manoeuvres of ``sumo`` actors due by t to SUMO's own
-    commands (lane change; speed change, then hold)."""
+    commands (lane change; speed change, then hold). The kinematics run in the road frame (X along
+    the road); ``to_network(x, y, yaw)`` gives the network pose pushed."""
 
     def __init__(self, scripted: list[ScriptedActor], sumo_maneuvers: list[tuple[str, Maneuver]],
-                 lane_centre_m, duration_s: float, dt_s: float) -> None:
+                 lane_centre_m, duration_s: float, dt_s: float, to_network) -> None:
         self.scripted = scripted
         self._lane_centre_m = lane_centre_m
+        self._to_network = to_network
         self._duration_s = duration_s
         self._dt_s = dt_s
         # (time, actor id, action, args): actions for SUMO drivers, in time order
@@ -185,7 +187,8 @@ class ActorScript:
             for a in self.scripted:
                 if a.id in present:
                     m = a.at(t_s + self._dt_s, self._lane_centre_m)
-                    bridge.move_actor(a.id, m.x_m, m.y_m, m.yaw_rad, m.speed_mps)
+                    x, y, yaw = self._to_network(m.x_m, m.y_m, m.yaw_rad)
+                    bridge.move_actor(a.id, float(x), float(y), float(yaw), m.speed_mps)
         eps = 1e-9
         while self._due and self._due[0][0] <= t_s + eps:
             at, actor_id, action, args = self._due.pop(0)

@@ -23,9 +23,9 @@ def _lanes(net_file: Path) -> list[dict[str, str]]:
 
 
 def test_rebuilt_network_has_the_committed_lanes(tmp_path: Path) -> None:
-    out = tmp_path / "rebuilt.net.xml"
-    subprocess.run([sys.executable, str(BUILD_SCRIPT), "--out", str(out)], check=True)
-    rebuilt, committed = _lanes(out), _lanes(NET_FILE)
+    subprocess.run([sys.executable, str(BUILD_SCRIPT), "--only", "two_lane", "--out", str(tmp_path)],
+                   check=True)
+    rebuilt, committed = _lanes(tmp_path / "two_lane.net.xml"), _lanes(NET_FILE)
     assert rebuilt == committed
     assert [lane["id"] for lane in committed] == ["road_0", "road_1"]
 
