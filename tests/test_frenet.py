@@ -1,0 +1,86 @@
+"""The reference line's Frenet coordinates, the road frame and the curve speed limit, against
+hand-computed values on a straight line and a circular arc."""
+import math
+
+import numpy as np
+import pytest
+
+from sumo_apf.frenet import ReferenceLine
+from sumo_apf.params import CurveParams
+from sumo_apf.planner.curve_speed import curve_speed_limit_mps
+from sumo_apf.planner.plan import LK, Plan
+from sumo_apf.road_frame import RoadFrame
+from sumo_apf.sim.network import load_network
+from sumo_apf.snapshot import Road
+from sumo_apf.vehicle.state import EgoState
+
+R_M = 300.0
+
+
+def arc(radius_m=R_M, angle_rad=math.pi / 2, step_m=1.0) -> ReferenceLine:
+    """A left arc from (0, 0) heading +X, centre (0, R)."""
+    n = int(math.ceil(angle_rad * radius_m / step_m))
+    a = np.linspace(0.0, angle_rad, n + 1)
+    return ReferenceLine(np.column_stack([radius_m * np.sin(a), radius_m * (1.0 - np.cos(a))]))
+
+
+def test_straight_line_is_a_shifted_frame():
+    line = ReferenceLine(np.array([[10.0, -2.0], [110.0, -2.0]]))
+    s, d = line.frenet(np.array([10.0, 60.0, 130.0, 0.0]), np.array([-2.0, 1.0, -5.0, -2.0]))
+    np.testing.assert_allclose(s, [0.0, 50.0, 120.0, -10.0])  # beyond both ends too
+    np.testing.assert_allclose(d, [0.0, 3.0, -3.0, 0.0])
+    assert line.straight and line.curvature(50.0) == 0.0
+
+
+def test_arc_coordinates_and_inverse():
+    line = arc()
+    theta = 0.4  # a point at angle theta along the arc, d to the left (towards the centre)
+    for d in (-3.0, 0.0, 2.5):
+        x, y = (R_M - d) * math.sin(theta), R_M - (R_M - d) * math.cos(theta)
+        s, dd = line.frenet(x, y)
+        assert float(s) == pytest.approx(R_M * theta, abs=0.01)  # chord error of 1 m segments
+        assert float(dd) == pytest.approx(d, abs=0.01)
+        xb, yb = line.xy(s, dd)
+        assert (float(xb), float(yb)) == pytest.approx((x, y), abs=1e-9)
+    assert float(line.heading(R_M * theta)) == pytest.approx(theta, abs=1e-3)
+    assert float(line.curvature(R_M * theta)) == pytest.approx(1.0 / R_M, rel=1e-3)
+
+
+def test_curve_speed_limit():
+    line = arc()
+    p = CurveParams(ay_comfort_mps2=2.0, decel_mps2=1.0)
+    on_arc = curve_speed_limit_mps(line, 100.0, 40.0, p)
+    assert on_arc == pytest.approx(math.sqrt(2.0 * R_M), rel=1e-3)  # v_c = sqrt(a_y R) = 24.5 m/s
+    # 100 m before a curve: v^2 = v_c^2 + 2 b d
+    straight_then_arc = ReferenceLine(np.vstack([[[-100.0, 0.0]], line.points]))
+    before = curve_speed_limit_mps(straight_then_arc, 0.0, 40.0, p)
+    assert before == pytest.approx(math.sqrt(2.0 * R_M + 2.0 * 1.0 * 100.0), rel=0.01)
+    assert curve_speed_limit_mps(line, 100.0, 40.0, CurveParams(ay_comfort_mps2=0.0)) == math.inf
+
+
+def test_bundled_road_frame_is_the_network_frame():
+    net = load_network()
+    frame = RoadFrame(net.line, net.road)
+    rng = np.random.default_rng(1)
+    x, y, yaw = rng.uniform(0, 3000, 50), rng.uniform(-3.75, 3.75, 50), rng.uniform(-0.3, 0.3, 50)
+    rx, ry, ryaw = frame.points(x, y, yaw)
+    np.testing.assert_array_equal(rx, x)
+    np.testing.assert_allclose(ry, y, atol=1e-12)
+    np.testing.assert_array_equal(ryaw, yaw)
+    s, d = frame.s_d(x, y)
+    np.testing.assert_allclose(d, y + 1.875, atol=1e-12)  # from lane 0's centre
+
+
+def test_tracking_frame_bends_the_plan_with_the_road():
+    line = arc()
+    frame = RoadFrame(line, Road(y_right_m=-3.5, lane_width_m=3.5, n_lanes=2))
+    y0 = frame.y0_m
+    ego = EgoState(x_m=100.0, y_m=y0, yaw_rad=0.0, vx_mps=20.0)  # on lane 0's centre, along it
+    k = np.arange(21)
+    plan = Plan(x_m=100.0 + k, y_m=np.full(21, y0), yaw_rad=np.zeros(21), target_speed_mps=20.0,
+                mode=LK, target_lane=0)
+    ego_l, plan_l = frame.for_tracking(ego, plan)
+    assert (ego_l.x_m, ego_l.y_m, ego_l.yaw_rad) == pytest.approx((100.0, y0, 0.0), abs=1e-3)
+    # along a circle: lateral offset from the tangent ~ s^2 / 2R, heading s / R
+    np.testing.assert_allclose(plan_l.y_m - y0, k ** 2 / (2 * R_M), atol=2e-3)
+    np.testing.assert_allclose(plan_l.yaw_rad, k / R_M, atol=2e-3)
