@@ -215,10 +215,14 @@ def _list(text: str | None) -> list[str] | None:
 
 def _cmd_catalogue(args: argparse.Namespace) -> int:
     from sumo_apf.batch.catalogue import run_catalogue
+    from sumo_apf.sim.network import PACKAGED_NETS
 
+    road = args.road
+    if road is not None and road not in PACKAGED_NETS:
+        road = str(Path(road).resolve())
     result = run_catalogue(args.out or Path("results") / "catalogue", _list(args.planners),
                            _list(args.families), args.executor, args.workers, args.address,
-                           args.resume, args.quick, args.timeout)
+                           args.resume, args.quick, args.timeout, road)
     print(result)
     return 0
 
@@ -340,6 +344,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--timeout", type=_positive_seconds, metavar="S",
                    help="wall-clock budget of each episode (default 1800)")
     p.add_argument("--quick", action="store_true", help="one case per family (for tests)")
+    p.add_argument("--road", metavar="NET",
+                   help="run every case on this SUMO network: a .net.xml whose edges form one "
+                        "unbranched chain, or a packaged road (two_lane, curved_two_lane, "
+                        "three_lane); default: the bundled straight road")
     p.set_defaults(run=_cmd_catalogue)
 
     p = sub.add_parser("bench", help="measure the cost figures of bench.csv")

@@ -250,3 +250,15 @@ def test_seeds_list_and_grid_order(tmp_path):
     assert sweep.points == ((300, "sumo"), (300, "improved_apf"), (600, "sumo"),
                             (600, "improved_apf"))
     assert sweep.labels[0] == ("short_overtake", "sumo")
+
+
+def test_the_road_as_a_sweep_axis(tmp_path):
+    """``road.net_file`` sweeps the packaged roads (and a .net.xml relative to the scenario)."""
+    (tmp_path / "mine.net.xml").write_bytes(
+        (Path(__file__).resolve().parents[1] / "sumo_apf" / "data" / "three_lane.net.xml").read_bytes())
+    sweep_file = write_sweep(tmp_path, {"road.net_file": ["two_lane", "curved_two_lane",
+                                                          "mine.net.xml"],
+                                        "duration_s": [2.0]}, 1)
+    rows = report.read_rows(run_sweep(sweep_file, tmp_path / "out").episodes_csv)
+    assert [r["road.net_file"] for r in rows] == ["two_lane", "curved_two_lane", "mine.net.xml"]
+    assert all(r["status"] == "ok" and float(r["sim_time_s"]) == 2.0 for r in rows)

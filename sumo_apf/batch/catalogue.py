@@ -105,13 +105,25 @@ def load_families(names: Sequence[str] | None) -> list[Family]:
 
 
 def _tasks(families: Sequence[Family], planners: Sequence[str], quick: bool,
-           timeout_s: float | None) -> tuple[list[tuple[tuple[tuple[str, ...], int], CaseTask]], dict[tuple, Case]]:
+           timeout_s: float | None, road: str | None = None
+           ) -> tuple[list[tuple[tuple[tuple[str, ...], int], CaseTask]], dict[tuple, Case]]:
+    """The episodes to run, by their key cells; ``road``: every case on that network
+    (``road.net_file``), each case checked on it (InputError naming ``--road`` and the case)."""
     pairs: list[tuple[tuple[tuple[str, ...], int], CaseTask]] = []
     cases: dict[tuple, Case] = {}
+    on_road = (("road.net_file", road),) if road else ()
     for fam in families:
         for case in fam.quick_cases if quick else fam.cases:
+            if on_road:
+                try:
+                    parse_scenario(apply_overrides(case.scenario, dict(case.overrides + on_road),
+                                                   str(case.path)), case.path)
+                except InputError as e:
+                    reason = str(e).removeprefix(f"{case.path}: ")
+                    raise InputError(f"--road: {road}: case {case.family} {case.label} "
+                                     f"({case.adjacent}): {reason}") from None
             for planner in planners:
-                overrides = case.overrides + (("planner.kind", planner),)
+                overrides = case.overrides + on_road + (("planner.kind", planner),)
                 cells = (case.family, case.adjacent, case.label, planner)
                 task = CaseTask(case.scenario, case.path, overrides, _SEED,
                                 str(case.scenario.get("name", case.family)), planner, timeout_s)
@@ -163,9 +175,11 @@ def summarize(rows: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
 def run_catalogue(out_dir: Path, planners: Sequence[str] | None = None,
                   families: Sequence[str] | None = None, executor: str | None = None,
                   workers: int | None = None, address: str | None = None, resume: bool = False,
-                  quick: bool = False, timeout_s: float | None = None) -> CatalogueResult:
+                  quick: bool = False, timeout_s: float | None = None,
+                  road: str | None = None) -> CatalogueResult:
     """Runs the catalogue (module docstring); outputs are staged and committed together, as a
-    sweep's."""
+    sweep's. ``road``: every case on that SUMO network (a packaged road's name or an absolute
+    .net.xml path whose edges form one unbranched chain) instead of the bundled road."""
     chosen = _names("--planners", planners, PLANNERS)
     fams = load_families(families)
     if executor is None:  # an address alone means Dask, as for sweeps
@@ -174,8 +188,11 @@ def run_catalogue(out_dir: Path, planners: Sequence[str] | None = None,
                         timeout_s if timeout_s is not None else DEFAULT_TIMEOUT_S)
     out_dir = Path(out_dir)
     report.check_out_dir(out_dir, "--out", OUTPUT_NAMES)
-    pairs, cases = _tasks(fams, chosen, quick, spec.timeout_s)
-    inputs = fingerprint.of_files([f.path for f in fams], {"planners": chosen, "quick": quick})
+    pairs, cases = _tasks(fams, chosen, quick, spec.timeout_s, road)
+    settings: dict[str, Any] = {"planners": chosen, "quick": quick}
+    if road:
+        settings["road"] = road
+    inputs = fingerprint.of_files([f.path for f in fams], settings)
     staging, episodes, n_run = stream_episodes("catalogue", KEYS, pairs, out_dir, spec, resume,
                                                inputs, worker=run_case)
     grid = {cells for (cells, _), _ in pairs}

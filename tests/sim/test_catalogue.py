@@ -95,3 +95,18 @@ def test_set_expressions():
         evaluate("speed * 2", params, "w")
     with pytest.raises(InputError, match="not allowed"):
         evaluate("ego_speed_kmh.real", params, "w")
+
+
+def test_the_catalogue_on_another_road(tmp_path, capsys):
+    out = tmp_path / "cat"
+    assert main(["catalogue", "--quick", "--families", "ccrs", "--planners", "careful_driver",
+                 "--road", "three_lane", "--out", str(out)]) == 0
+    rows = read(out / "catalogue.csv")
+    assert [(r["adjacent"], r["outcome"]) for r in rows] == [("free", "avoided"),
+                                                              ("blocked", "avoided")]
+    bad = tmp_path / "bad"
+    assert main(["catalogue", "--quick", "--road", str(tmp_path / "none.net.xml"),
+                 "--out", str(bad)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "--road" in err and "SUMO network not found" in err
+    assert not bad.exists()
