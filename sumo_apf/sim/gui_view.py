@@ -117,9 +117,12 @@ class GuiView:
     def update(self, k: int, ego: EgoState, decision: Decision) -> None:
         """Step k: the view's centre, the path, the colours, a screenshot; then the wall clock."""
         opts, api = self.options, self._api
-        x_next = ego.x_m + ego.earth_velocity[0] * self._dt  # where SUMO draws the ego next
-        api.gui.setOffset(VIEW_ID, x_next + (0.5 - opts.ego_at) * opts.view_width_m,
-                          0.5 * (self._road.y_right_m + self._road.y_left_m))
+        vx, vy = ego.earth_velocity
+        frame = self._bridge.frame  # where SUMO draws the ego next, along the road
+        s_next, _ = frame.s_d(ego.x_m + vx * self._dt, ego.y_m + vy * self._dt)
+        cx, cy, _ = frame.to_network(s_next + (0.5 - opts.ego_at) * opts.view_width_m,
+                                     0.5 * (self._road.y_right_m + self._road.y_left_m))
+        api.gui.setOffset(VIEW_ID, float(cx), float(cy))
         self._draw_path(decision)
         colour = (*COLOURS[decision.manoeuvre], 255)
         if colour != self._ego_colour:
@@ -183,9 +186,10 @@ class GuiView:
         SUMO draws it); a single point where there is none."""
         shape = [(0.0, 0.0)]
         if decision.focus_id and math.isfinite(decision.focus_range_m):
-            ob = next((o for o in sense(self._bridge).obstacles if o.id == decision.focus_id), None)
-            if ob is not None:
-                cx, cy = ob.x_m + ob.vx_mps * self._dt, ob.y_m + ob.vy_mps * self._dt
+            ob = next((v for v in sense(self._bridge).vehicles if v.id == decision.focus_id), None)
+            if ob is not None:  # network coordinates
+                step = ob.speed_mps * self._dt
+                cx, cy = ob.x_m + step * math.cos(ob.yaw_rad), ob.y_m + step * math.sin(ob.yaw_rad)
                 r = decision.focus_range_m
                 shape = [(cx + r * math.cos(a), cy + r * math.sin(a))
                          for a in (2.0 * math.pi * i / _CIRCLE_POINTS
