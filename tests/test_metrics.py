@@ -205,3 +205,14 @@ def test_impact_speed_decel_and_lateral_jerk_by_hand():
     assert max_decel_mps2([0.0, -2.0, -7.5, 1.0]) == 7.5
     assert max_decel_mps2([0.0, 0.5]) == 0.0
     assert max_abs_rate([0.0, 0.5, -0.5], [0.0, 0.1, 0.2]) == pytest.approx(10.0)
+
+
+def test_lane_keeping_deviation_after_a_lane_change_settles():
+    from sumo_apf.analysis.lane_keeping import lane_keeping_deviation_m
+
+    traj = {"time_s": [0.0, 0.5, 1.0, 1.5, 2.0, 2.5], "mode": ["LK", "LC", "LC", "LK", "LK", "LK"],
+            "lane_index": [0, 0, 1, 1, 1, 1], "d_m": [0.1, 1.0, 2.5, 3.0, 3.3, 3.4]}
+    dev = lane_keeping_deviation_m(traj, 3.5, settle_s=1.0)
+    # t = 0 (no LC yet) counts; the LC's last step is t = 1.0: at t = 1.5 only 0.5 s have passed,
+    # at t = 2.0 and 2.5 it has settled: |3.3 - 3.5| and |3.4 - 3.5|
+    np.testing.assert_allclose(dev, [0.1, np.nan, np.nan, np.nan, 0.2, 0.1])

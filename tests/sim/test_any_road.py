@@ -7,6 +7,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from sumo_apf.analysis.lane_keeping import lane_keeping_deviation_m
 from sumo_apf.io.scenario import load_scenario
 from sumo_apf.params import Params
 from sumo_apf.sim.episode import simulate
@@ -34,13 +35,6 @@ def arc_scenario(tmp_path: Path, lane: int, speed_kmh: float, start_m: float = 4
         kind = "{planner}"
         """))
     return path
-
-
-def since_lane_change_s(traj) -> np.ndarray:
-    """Per step, the time since the last LC step (inf before the first)."""
-    t = np.asarray(traj["time_s"])
-    lc_times = np.where(np.asarray(traj["mode"]) == "LC", t, -np.inf)
-    return t - np.maximum.accumulate(lc_times)
 
 
 @pytest.mark.parametrize("lane", [0, 1])
@@ -84,9 +78,10 @@ def test_scenario1_through_a_bend():
     assert BEND_M[0] < s[lc[-1]] < BEND_M[1]  # the return to the right lane is in the bend
     # lane keeping on the bend, from 1 s after a lane change ended (measured: 0.145 m; the LC
     # ends by the paper's rule once the footprint is inside the lane, up to 0.85 m off centre)
-    on_bend = (s > BEND_M[0]) & (s < BEND_M[1]) & (mode == "LK") & (since_lane_change_s(t) >= 1.0)
+    dev = lane_keeping_deviation_m(t, W_CURVED_M, settle_s=1.0)
+    on_bend = (s > BEND_M[0]) & (s < BEND_M[1]) & np.isfinite(dev)
     assert on_bend.sum() > 200
-    assert np.abs(t["d_m"] - W_CURVED_M * t["lane_index"])[on_bend].max() <= 0.5
+    assert dev[on_bend].max() <= 0.5
 
 
 def test_three_lane_overtake_uses_the_next_lane_and_returns():
