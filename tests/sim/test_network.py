@@ -30,6 +30,13 @@ def test_rebuilt_network_has_the_committed_lanes(tmp_path: Path) -> None:
     assert [lane["id"] for lane in committed] == ["road_0", "road_1"]
 
 
+@pytest.mark.parametrize("name", ["curved_two_lane", "three_lane"])
+def test_rebuilt_curved_networks_have_the_committed_lanes(tmp_path: Path, name: str) -> None:
+    subprocess.run([sys.executable, str(BUILD_SCRIPT), "--only", name, "--out", str(tmp_path)],
+                   check=True)
+    assert _lanes(tmp_path / f"{name}.net.xml") == _lanes(NET_FILE.parent / f"{name}.net.xml")
+
+
 def test_lanes_match_the_planners_road() -> None:
     road = Road()
     lanes = _lanes(NET_FILE)
