@@ -110,7 +110,8 @@ class ImprovedApfPlanner:
         spacing = self._spacing(obs, lane, snap)
         leaving_home = state.mode == LK and state.lane == snap.home_lane != lane
         if lane is not None and leaving_home and self._p.safety.lc_requires_gain \
-                and spacing.feasible and not gains_time(obs, state.lane, lane, road, ego.x_m, v_d):
+                and spacing.feasible and not gains_time(obs, state.lane, lane, road, ego.x_m, v_d,
+                                                         self._p.safety):
             spacing = dataclasses.replace(spacing, feasible=False)    # MOBIL's incentive criterion
         now = self._terms_now(obs, snap, spacing.s_steer_m)
         leader = self._leader(obs, state.lane, snap)
@@ -154,11 +155,18 @@ class ImprovedApfPlanner:
             path, t = self._path(field, snap, self._speed.profile_target_mps(snap.ego.speed_mps, v_d, horizon_s),
                                  limits, goal_y)
             # the ACC follows the kept lane's leader while (44) follows it or no lane change is open
-            keeps = new.mode == LK and (new.following or not spacing.feasible)
-            follow = Lead(float(gaps[leader]), leader_vx) if leader is not None and keeps else None
+            decels = self._speed.braking_mps2(snap.obstacles)
+            # the ACC follows the leader of the state's lane: the kept lane in LK, the target lane
+            # in LC (the ego is committed to it); in LK with a lane change open it defers braking
+            # for the leader to the decision of (44)
+            follow = Lead(float(gaps[leader]), leader_vx, float(decels[leader])) if leader is not None else None
+            defer = follow is not None and new.mode == LK and not new.following and spacing.feasible
             escape = new.mode == LC and ay_need <= urgent        # steering can still clear it
-            touched, in_path = path_leads(obs, path, t, snap.ego, p.vehicle, escape)
-            target, speed_dbg = self._speed.update(snap.ego.speed_mps, v_d, follow, touched, in_path)
+            touched, in_path = path_leads(obs, decels, path, t, snap.ego, p.vehicle, escape,
+                                          p.speed.cut_in_horizon_s)
+            if follow is not None:
+                in_path.append(follow)
+            target, speed_dbg = self._speed.update(snap.ego.speed_mps, v_d, follow, touched, in_path, defer)
             cap = math.nan
         else:
             path, t = self._path(field, snap, target, limits, goal_y)
