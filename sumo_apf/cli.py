@@ -143,10 +143,11 @@ def _cmd_scenario(args: argparse.Namespace) -> int:
           + f", collision {row['collision']}, min TTC {row['min_ttc_s']} s -> {out}")
     if args.animate is not None:
         from sumo_apf.analysis.animation import animate_run
-        from sumo_apf.sim.network import load_network
+        from sumo_apf.road_frame import RoadFrame
 
-        frames = animate_run(args.animate, out, load_network().road, scenario.params.vehicle,
-                             scenario.step_s, args.animate_fps)
+        net = scenario.road.network()
+        frames = animate_run(args.animate, out, RoadFrame(net.line, net.road),
+                             scenario.params.vehicle, scenario.step_s, args.animate_fps)
         print(f"{scenario.name}: animation of {frames} frames -> {args.animate}")
     return 0
 

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, replace
+from typing import Any
 
 import numpy as np
 
@@ -81,3 +82,30 @@ class RoadFrame:
         px, py, pyaw = local(plan.x_m, plan.y_m, plan.yaw_rad)
         return (replace(ego, x_m=float(ex), y_m=float(ey), yaw_rad=float(eyaw)),
                 replace(plan, x_m=px, y_m=py, yaw_rad=pyaw))
+
+    # ---- output tables -----------------------------------------------------------------------
+    def along_road(self, table: Any) -> dict[str, Any]:
+        """A trajectory or actors table (a mapping of columns, as written or read back) with its
+        positions and headings along the road: x_m = s, y_m = d + Y0, yaw_deg relative to the
+        road's heading; the reference point and the planned path (``ref_*``, ``plan_*``) too. For
+        the figures and animations; on the bundled road they are the same."""
+        s = np.asarray(table["s_m"], dtype=float)
+        out = dict(table, x_m=s, y_m=np.asarray(table["d_m"], dtype=float) + self.y0_m,
+                   yaw_deg=np.asarray(table["yaw_deg"], dtype=float)
+                   - np.degrees(self.line.heading(s)))
+        if "ref_x_m" in table:
+            rs, rd = self.s_d(np.asarray(table["ref_x_m"], dtype=float),
+                              np.asarray(table["ref_y_m"], dtype=float))
+            out.update(ref_x_m=rs, ref_y_m=rd + self.y0_m)
+        if "plan_x_m" in table:
+            cells = [self._plan_along(x, y) for x, y in zip(table["plan_x_m"], table["plan_y_m"])]
+            out.update(plan_x_m=[c[0] for c in cells], plan_y_m=[c[1] for c in cells])
+        return out
+
+    def _plan_along(self, xs: Any, ys: Any) -> tuple[str, str]:
+        """One planned path's cells (space-separated network X and Y) along the road."""
+        if not (isinstance(xs, str) and xs and isinstance(ys, str) and ys):
+            return "", ""
+        s, d = self.s_d(np.array(xs.split(), dtype=float), np.array(ys.split(), dtype=float))
+        return (" ".join(f"{v:.3f}" for v in s.tolist()),
+                " ".join(f"{v:.3f}" for v in (d + self.y0_m).tolist()))

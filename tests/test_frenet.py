@@ -84,3 +84,23 @@ def test_tracking_frame_bends_the_plan_with_the_road():
     # along a circle: lateral offset from the tangent ~ s^2 / 2R, heading s / R
     np.testing.assert_allclose(plan_l.y_m - y0, k ** 2 / (2 * R_M), atol=2e-3)
     np.testing.assert_allclose(plan_l.yaw_rad, k / R_M, atol=2e-3)
+
+
+def test_tables_along_the_road():
+    """A trajectory row on the arc, 1 m left of lane 0's centre at s = 90 m, heading along the road
+    plus 2 degrees, its plan two points further on: along the road they read as such."""
+    line = arc()
+    frame = RoadFrame(line, Road(y_right_m=-3.5, lane_width_m=3.5, n_lanes=2))
+    x, y = line.xy(np.array([90.0, 95.0, 100.0]), np.array([1.0, 1.0, 1.5]))
+    yaw = math.degrees(90.0 / R_M) + 2.0
+    row = {"s_m": [90.0], "d_m": [1.0], "x_m": [x[0]], "y_m": [y[0]], "yaw_deg": [yaw],
+           "ref_x_m": [x[1]], "ref_y_m": [y[1]],
+           "plan_x_m": [" ".join(f"{v:.3f}" for v in x)], "plan_y_m": [" ".join(f"{v:.3f}" for v in y)]}
+    along = frame.along_road(row)
+    y0 = frame.y0_m
+    assert (along["x_m"][0], along["y_m"][0]) == pytest.approx((90.0, 1.0 + y0))
+    assert along["yaw_deg"][0] == pytest.approx(2.0, abs=0.2)  # heading interpolated at s
+    assert (along["ref_x_m"][0], along["ref_y_m"][0]) == pytest.approx((95.0, 1.0 + y0), abs=1e-9)
+    assert [float(v) for v in along["plan_x_m"][0].split()] == pytest.approx([90, 95, 100], abs=2e-3)
+    assert [float(v) for v in along["plan_y_m"][0].split()] == pytest.approx(
+        [1.0 + y0, 1.0 + y0, 1.5 + y0], abs=2e-3)

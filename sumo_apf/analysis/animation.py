@@ -26,6 +26,7 @@ from sumo_apf.analysis.footprint import corners, ego_footprint
 from sumo_apf.errors import InputError
 from sumo_apf.manoeuvre import COLOURS, FOCUS_COLOUR, PATH_COLOUR
 from sumo_apf.params import VehicleParams
+from sumo_apf.road_frame import RoadFrame
 from sumo_apf.snapshot import Road
 
 FORMATS = (".gif", ".mp4")
@@ -258,12 +259,13 @@ def animate(path: str | os.PathLike, traj: Mapping[str, Any], actors: Mapping[st
     return frames
 
 
-def animate_run(path: str | os.PathLike, out_dir: str | os.PathLike, road: Road,
+def animate_run(path: str | os.PathLike, out_dir: str | os.PathLike, frame: RoadFrame,
                 vehicle: VehicleParams, step_s: float, fps: float = 10.0) -> int:
-    """The animation of an episode's output directory (its trajectory.csv and actors.csv)."""
+    """The animation of an episode's output directory (its trajectory.csv and actors.csv),
+    drawn along the road of ``frame`` (s to the right, the lanes straight)."""
     import pandas as pd
 
     out_dir = Path(out_dir)
-    traj = pd.read_csv(out_dir / "trajectory.csv")
+    traj = frame.along_road(pd.read_csv(out_dir / "trajectory.csv"))
     actors = pd.read_csv(out_dir / "actors.csv", dtype={"id": str})
-    return animate(path, traj, actors, road, vehicle, step_s, fps)
+    return animate(path, traj, frame.along_road(actors), frame.road, vehicle, step_s, fps)

@@ -442,20 +442,7 @@ def write_outputs(out_dir: Path, result: EpisodeResult, plots: bool, scenario: S
         from sumo_apf.analysis import plots as figures
         net = scenario.road.network()
         frame = RoadFrame(net.line, net.road)
-        figures.plot_episode(staging, _along_road(result.trajectory, frame),
-                             _along_road(result.actors, frame), net.road, scenario.params.vehicle)
+        figures.plot_episode(staging, frame.along_road(result.trajectory),
+                             frame.along_road(result.actors), net.road, scenario.params.vehicle)
     return report.commit_outputs(out_dir)
 
-
-def _along_road(table: dict[str, Any], frame: RoadFrame) -> dict[str, Any]:
-    """A trajectory or actors table with its positions and headings along the road (x_m = s,
-    y_m = d + the Y of lane 0's centre, yaw_deg relative to the road: the road frame), for the
-    figures; on the bundled road they are the same."""
-    s = np.asarray(table["s_m"], dtype=float)
-    out = dict(table, x_m=s, y_m=np.asarray(table["d_m"], dtype=float) + frame.y0_m,
-               yaw_deg=np.asarray(table["yaw_deg"], dtype=float)
-               - np.degrees(frame.line.heading(s)))
-    if "ref_x_m" in table:
-        s, d = frame.s_d(table["ref_x_m"], table["ref_y_m"])
-        out.update(ref_x_m=s, ref_y_m=d + frame.y0_m)
-    return out

@@ -15,6 +15,7 @@ from sumo_apf.cli import main
 from sumo_apf.io.scenario import load_scenario
 from sumo_apf.manoeuvre import COLOURS, FOLLOWING, LANE_CHANGE, LANE_KEEPING, PATH_COLOUR
 from sumo_apf.params import build_params
+from sumo_apf.road_frame import RoadFrame
 from sumo_apf.sim.episode import simulate
 from sumo_apf.sim.network import load_network
 
@@ -65,9 +66,10 @@ def test_gif_has_a_frame_per_tenth_of_a_second_at_real_time(run):
 
 
 def test_mp4_has_the_same_frames(run, tmp_path):
-    road, vehicle = load_network().road, load_scenario(SCENARIO1).params.vehicle
+    net, vehicle = load_network(), load_scenario(SCENARIO1).params.vehicle
     mp4 = tmp_path / "s1.mp4"
-    assert animate_run(mp4, run[0], road, vehicle, STEP_S, fps=5.0) == N_STEPS // 4
+    assert animate_run(mp4, run[0], RoadFrame(net.line, net.road), vehicle, STEP_S,
+                       fps=5.0) == N_STEPS // 4
     frames, secs = imageio_ffmpeg.count_frames_and_secs(str(mp4))
     assert frames == N_STEPS // 4 and abs(secs - DURATION_S) < 0.25
 
