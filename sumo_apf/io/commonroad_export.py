@@ -68,12 +68,23 @@ def load_run(run_dir: Path, vehicle: VehicleParams) -> tuple[EgoMotion, OthersTr
     ego = EgoMotion.from_trajectory(traj, vehicle.length_m, vehicle.width_m,
                                     vehicle.centre_ahead_of_cg_m)
     actors = _table(run_dir / "actors.csv") or {c: np.array([]) for c in report.ACTORS_COLUMNS}
-    missing = [c for c in report.ACTORS_COLUMNS if c not in actors]
+    missing = [c for c in report.ACTORS_REQUIRED_COLUMNS if c not in actors]
     if missing:
         raise InputError(f"{run_dir / 'actors.csv'}: lacks the columns {missing}")
     actors["id"] = np.array([str(v) for v in actors["id"]], dtype=object)
     actors["lane_index"] = actors["lane_index"].astype(int)
     return ego, OthersTrack.from_actors(actors, ego.time_s)
+
+
+def _check_straight_road(run_dir: Path, road: Road) -> None:
+    """InputError unless the run drove the bundled straight road (where s = x and d = y minus the
+    Y of lane 0's centre): the lanelets written are that road's."""
+    traj = _table(run_dir / "trajectory.csv")
+    if "s_m" in traj and "d_m" in traj and not (
+            np.allclose(traj["s_m"], traj["x_m"], atol=1e-6)
+            and np.allclose(traj["d_m"] + road.lane_centre_m(0), traj["y_m"], atol=1e-6)):
+        raise InputError(f"{run_dir / 'trajectory.csv'}: the run is not on the bundled straight "
+                         "road (s_m, d_m differ from x_m, y_m); only that road is exported")
 
 
 def _lanelets(road: Road, length_m: float) -> list[Any]:
@@ -147,6 +158,7 @@ def export_commonroad(run_dir: Path, road: Road, road_length_m: float,
     from commonroad.scenario.state import CustomState, InitialState
 
     run_dir = Path(run_dir)
+    _check_straight_road(run_dir, road)
     ego, others = load_run(run_dir, vehicle)
     t = ego.time_s
     dt = round(float(np.median(np.diff(t))), 9)  # the step, without the times' rounding noise

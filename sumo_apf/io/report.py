@@ -50,10 +50,10 @@ TRAJECTORY_COLUMNS: tuple[str, ...] = TRAJECTORY_REQUIRED_COLUMNS + (
 #: trajectory.csv's columns of text (the others are numbers)
 TRAJECTORY_TEXT_COLUMNS: tuple[str, ...] = ("mode", "mpc_status", "manoeuvre", "focus_id",
                                             "plan_x_m", "plan_y_m")
-#: actors.csv
-ACTORS_COLUMNS: tuple[str, ...] = (
-    "time_s", "id", "x_m", "y_m", "yaw_deg", "speed_mps", "lane_index", "length_m", "width_m",
-    "s_m", "d_m")
+#: actors.csv: the required columns, then the centre along the road (s, d)
+ACTORS_REQUIRED_COLUMNS: tuple[str, ...] = (
+    "time_s", "id", "x_m", "y_m", "yaw_deg", "speed_mps", "lane_index", "length_m", "width_m")
+ACTORS_COLUMNS: tuple[str, ...] = ACTORS_REQUIRED_COLUMNS + ("s_m", "d_m")
 
 
 def format_cell(value: Any) -> str:

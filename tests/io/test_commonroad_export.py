@@ -130,3 +130,13 @@ def test_export_of_a_folder_without_an_episode_is_bad_input(tmp_path, capsys):
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 2 and "trajectory.csv" in err[1]
     assert list(tmp_path.iterdir()) == []
+
+
+def test_a_run_on_another_road_is_refused(tmp_path, capsys):
+    out = tmp_path / "curved"
+    run_episode(load_scenario(SCENARIOS / "curved_overtake.toml", {"duration_s": 1.0}), 0,
+                out_dir=out)
+    assert main(["export", "commonroad", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "not on the bundled straight road" in err
+    assert not (out / "commonroad.xml").exists()
