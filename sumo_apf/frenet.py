@@ -9,18 +9,28 @@ along each segment between vertex headings (the mean of the two segments meeting
 continuous; the curvature kappa(s) is its slope averaged over ``CURVATURE_WINDOW_M`` (the slope of
 a sampled curve is a sequence of steps).
 
+Long lines: beyond ``INDEX_MIN_SEGMENTS`` segments the projection looks only at the segments
+near each point, found with a k-d tree of points sampled every ``INDEX_SAMPLE_M`` along the line
+(scipy): with r0 the distance to the nearest sample, the nearest segment has a sample within
+r0 + INDEX_SAMPLE_M / 2, so the answer is the exhaustive one.
+
 Reference: M. Werling et al., "Optimal trajectory generation for dynamic street scenarios in a
 Frenet frame", ICRA 2010 (the road-aligned frame).
 """
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
+from scipy.spatial import cKDTree
 
 #: kappa(s) is the heading's slope averaged over this length: a polyline's heading is piecewise
 #: constant, so its raw slope is a sequence of spikes at the vertices.
 CURVATURE_WINDOW_M = 10.0
+#: lines with more segments than this are projected through a k-d tree (module docstring)
+INDEX_MIN_SEGMENTS = 64
+INDEX_SAMPLE_M = 2.0
 
 
 @dataclass(frozen=True)
@@ -31,6 +41,7 @@ class ReferenceLine:
     vertex_heading: np.ndarray = field(init=False, repr=False)  # unwrapped heading at each vertex
     seg_dir: np.ndarray = field(init=False, repr=False)       # unit direction of each segment
     seg_len: np.ndarray = field(init=False, repr=False)
+    _index: Any = field(init=False, repr=False, compare=False)  # (k-d tree, segment of each sample)
 
     def __post_init__(self) -> None:
         pts = np.asarray(self.points, dtype=float)
@@ -45,8 +56,14 @@ class ReferenceLine:
         at_vertex = np.concatenate([heading[:1], 0.5 * (heading[:-1] + heading[1:]), heading[-1:]])
         for name, value in (("points", pts), ("s_vertex", np.concatenate([[0.0], np.cumsum(lengths)])),
                             ("vertex_heading", at_vertex), ("seg_dir", steps / lengths[:, None]),
-                            ("seg_len", lengths)):
+                            ("seg_len", lengths), ("_index", None)):
             object.__setattr__(self, name, value)
+        if len(lengths) > INDEX_MIN_SEGMENTS:
+            per_seg = np.ceil(lengths / INDEX_SAMPLE_M).astype(int) + 1
+            seg = np.repeat(np.arange(len(lengths)), per_seg)
+            frac = np.concatenate([np.linspace(0.0, 1.0, k) for k in per_seg])
+            samples = pts[:-1][seg] + frac[:, None] * steps[seg]
+            object.__setattr__(self, "_index", (cKDTree(samples), seg))
 
     @property
     def length_m(self) -> float:
@@ -63,18 +80,32 @@ class ReferenceLine:
         x = np.asarray(x_m, dtype=float)
         y = np.asarray(y_m, dtype=float)
         px, py = x.reshape(-1, 1), y.reshape(-1, 1)
-        ax, ay = self.points[:-1, 0], self.points[:-1, 1]
-        ux, uy = self.seg_dir[:, 0], self.seg_dir[:, 1]
+        segs = self._candidates(px[:, 0], py[:, 0])
+        ax, ay = self.points[segs, 0], self.points[segs, 1]
+        ux, uy = self.seg_dir[segs, 0], self.seg_dir[segs, 1]
         along = (px - ax) * ux + (py - ay) * uy                 # (points, segments)
-        lo = np.where(np.arange(len(ux)) == 0, -np.inf, 0.0)    # the end segments extend
-        hi = np.where(np.arange(len(ux)) == len(ux) - 1, np.inf, self.seg_len)
+        last = len(self.seg_len) - 1
+        lo = np.where(segs == 0, -np.inf, 0.0)                  # the end segments extend
+        hi = np.where(segs == last, np.inf, self.seg_len[segs])
         t = np.clip(along, lo, hi)
         dist2 = (px - ax - t * ux) ** 2 + (py - ay - t * uy) ** 2
-        j = np.argmin(dist2, axis=1)
-        rows = np.arange(len(j))
-        s = self.s_vertex[j] + t[rows, j]
-        d = (py[:, 0] - ay[j]) * ux[j] - (px[:, 0] - ax[j]) * uy[j]
+        k = np.argmin(dist2, axis=1)
+        rows = np.arange(len(k))
+        j = segs[k]
+        s = self.s_vertex[j] + t[rows, k]
+        d = (py[:, 0] - ay[k]) * ux[k] - (px[:, 0] - ax[k]) * uy[k]
         return s.reshape(x.shape), d.reshape(x.shape)
+
+    def _candidates(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        """The segments that may be nearest to some point: all of them, or on a long line those
+        the k-d tree finds near the points (module docstring)."""
+        if self._index is None or x.size == 0:
+            return np.arange(len(self.seg_len))
+        tree, seg = self._index
+        pts = np.column_stack([x, y])
+        r0, _ = tree.query(pts)
+        near = tree.query_ball_point(pts, r0 + 0.5 * INDEX_SAMPLE_M + 1e-9)
+        return np.unique(seg[np.concatenate([np.asarray(n, dtype=int) for n in near])])
 
     def _segment(self, s: np.ndarray) -> np.ndarray:
         """The segment index holding arc length s (the end segments beyond the ends)."""

@@ -104,3 +104,18 @@ def test_tables_along_the_road():
     assert [float(v) for v in along["plan_x_m"][0].split()] == pytest.approx([90, 95, 100], abs=2e-3)
     assert [float(v) for v in along["plan_y_m"][0].split()] == pytest.approx(
         [1.0 + y0, 1.0 + y0, 1.5 + y0], abs=2e-3)
+
+
+def test_long_lines_project_through_the_index_as_exhaustively(monkeypatch):
+    import sumo_apf.frenet as frenet
+
+    a = np.linspace(0.0, 3.0, 3001)  # an S of 3000 segments, 6 km long
+    pts = np.column_stack([1000.0 * np.sin(2.0 * a), 2000.0 * a])
+    indexed = ReferenceLine(pts)
+    monkeypatch.setattr(frenet, "INDEX_MIN_SEGMENTS", 10 ** 9)
+    exhaustive = ReferenceLine(pts)
+    assert indexed._index is not None and exhaustive._index is None
+    rng = np.random.default_rng(3)
+    x, y = rng.uniform(-1200.0, 1200.0, 400), rng.uniform(-300.0, 6300.0, 400)  # ends included
+    for got, want in zip(indexed.frenet(x, y), exhaustive.frenet(x, y)):
+        np.testing.assert_array_equal(got, want)
