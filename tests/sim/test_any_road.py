@@ -102,3 +102,24 @@ def test_the_routes_end_ends_the_episode(tmp_path, planner):
     assert r.row["status"] == "ok" and 2.0 < r.row["sim_time_s"] < 3.0
     front = t["s_m"][-1] + Params().vehicle.cg_to_front_m
     assert 2056.6 - 3.0 < front < 2056.6
+
+
+def test_a_users_net_with_junction_links(tmp_path):
+    """curved_two_lane's sources built by netconvert with its defaults (internal junction lanes,
+    as a user's net would be): lane keeping across the junction into the bend, s continuous."""
+    import subprocess
+
+    from sumo_apf.sim.sumo_paths import binary
+
+    sources = Path(__file__).resolve().parents[2] / "networks"
+    subprocess.run([str(binary("netconvert")), "-n", str(sources / "curved_two_lane.nod.xml"),
+                    "-e", str(sources / "curved_two_lane.edg.xml"),
+                    "-o", str(tmp_path / "user.net.xml")], check=True, capture_output=True)
+    path = arc_scenario(tmp_path, 0, 72.0, start_m=350.0, duration_s=5.0)
+    path.write_text(path.read_text().replace('"curved_two_lane"', '"user.net.xml"'))
+    r = simulate(load_scenario(path), 0)
+    t = r.trajectory
+    assert r.row["status"] == "ok" and r.row["sim_time_s"] == 5.0
+    assert t["s_m"][0] < BEND_M[0] < t["s_m"][-1]  # through the junction into the bend
+    np.testing.assert_allclose(np.diff(t["s_m"]), 20.0 * 0.05, atol=0.01)
+    assert np.abs(t["d_m"]).max() <= 0.2
