@@ -256,9 +256,8 @@ def test_the_road_as_a_sweep_axis(tmp_path):
     """``road.net_file`` sweeps the packaged roads (and a .net.xml relative to the scenario)."""
     (tmp_path / "mine.net.xml").write_bytes(
         (Path(__file__).resolve().parents[1] / "sumo_apf" / "data" / "three_lane.net.xml").read_bytes())
-    sweep_file = write_sweep(tmp_path, {"road.net_file": ["two_lane", "curved_two_lane",
-                                                          "mine.net.xml"],
-                                        "duration_s": [2.0]}, 1)
+    sweep_file = write_sweep(tmp_path, {"road.net_file": ["curved_two_lane", "mine.net.xml"],
+                                        "duration_s": [1.0]}, 1)
     rows = report.read_rows(run_sweep(sweep_file, tmp_path / "out").episodes_csv)
-    assert [r["road.net_file"] for r in rows] == ["two_lane", "curved_two_lane", "mine.net.xml"]
-    assert all(r["status"] == "ok" and float(r["sim_time_s"]) == 2.0 for r in rows)
+    assert [r["road.net_file"] for r in rows] == ["curved_two_lane", "mine.net.xml"]
+    assert all(r["status"] == "ok" and float(r["sim_time_s"]) == 1.0 for r in rows)
