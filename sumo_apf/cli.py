@@ -143,10 +143,11 @@ def _cmd_scenario(args: argparse.Namespace) -> int:
           + f", collision {row['collision']}, min TTC {row['min_ttc_s']} s -> {out}")
     if args.animate is not None:
         from sumo_apf.analysis.animation import animate_run
-        from sumo_apf.sim.network import load_network
+        from sumo_apf.road_frame import RoadFrame
 
-        frames = animate_run(args.animate, out, load_network().road, scenario.params.vehicle,
-                             scenario.step_s, args.animate_fps)
+        net = scenario.road.network()
+        frames = animate_run(args.animate, out, RoadFrame(net.line, net.road),
+                             scenario.params.vehicle, scenario.step_s, args.animate_fps)
         print(f"{scenario.name}: animation of {frames} frames -> {args.animate}")
     return 0
 
@@ -215,10 +216,14 @@ def _list(text: str | None) -> list[str] | None:
 
 def _cmd_catalogue(args: argparse.Namespace) -> int:
     from sumo_apf.batch.catalogue import run_catalogue
+    from sumo_apf.sim.network import PACKAGED_NETS
 
+    road = args.road
+    if road is not None and road not in PACKAGED_NETS:
+        road = str(Path(road).resolve())
     result = run_catalogue(args.out or Path("results") / "catalogue", _list(args.planners),
                            _list(args.families), args.executor, args.workers, args.address,
-                           args.resume, args.quick, args.timeout)
+                           args.resume, args.quick, args.timeout, road)
     print(result)
     return 0
 
@@ -340,6 +345,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--timeout", type=_positive_seconds, metavar="S",
                    help="wall-clock budget of each episode (default 1800)")
     p.add_argument("--quick", action="store_true", help="one case per family (for tests)")
+    p.add_argument("--road", metavar="NET",
+                   help="run every case on this SUMO network: a .net.xml whose edges form one "
+                        "unbranched chain, or a packaged road (two_lane, curved_two_lane, "
+                        "three_lane); default: the bundled straight road")
     p.set_defaults(run=_cmd_catalogue)
 
     p = sub.add_parser("bench", help="measure the cost figures of bench.csv")
