@@ -32,6 +32,20 @@ class Road:
         lane = int((y_m - self.y_right_m) // self.lane_width_m)
         return min(max(lane, 0), self.n_lanes - 1)
 
+    def lane_right_m(self, lane: int) -> float:
+        """Y of a lane's right boundary."""
+        return self.y_right_m + lane * self.lane_width_m
+
+    def overlaps_lane(self, lane: int, y_m, half_width_m):
+        """Whether a footprint (centre Y, lateral half size) reaches into the lane; broadcasts, so a
+        vehicle straddling a marking is in both lanes."""
+        lo = self.lane_right_m(lane)
+        return (y_m + half_width_m > lo) & (y_m - half_width_m < lo + self.lane_width_m)
+
+    def inside_lane(self, lane: int, y_m: float, half_width_m: float) -> bool:
+        """Whether a footprint (centre Y, lateral half size) lies wholly within the lane."""
+        return abs(y_m - self.lane_centre_m(lane)) <= 0.5 * self.lane_width_m - half_width_m
+
 
 @dataclass(frozen=True)
 class Obstacle:

@@ -134,7 +134,7 @@ class CarefulDriver:
         cut_in = ""
         for o in ahead:
             y0 = self._first_y.setdefault(o.id, o.y_m)
-            outside = abs(y0 - centre) >= 0.5 * snap.road.lane_width_m
+            outside = snap.road.lane_of(y0) != snap.home_lane
             if cut_in or not outside or self._in_path(snap, o):
                 continue
             if (o.y_m - y0) * math.copysign(1.0, centre - y0) > self.p.wander_zone_m:

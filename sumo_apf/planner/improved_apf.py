@@ -135,7 +135,7 @@ class ImprovedApfPlanner:
             in_range = in_range or self._beyond_comfort(obs, leader, snap)
             near = d <= self._release_range_m(float(obs.vx_mps[leader]), v_d)
         _, half_w = half_extents(ego.yaw_rad, self._p.vehicle.length_m, self._p.vehicle.width_m)
-        in_lane = abs(ego.y_m - road.lane_centre_m(state.lane)) <= 0.5 * road.lane_width_m - half_w
+        in_lane = road.inside_lane(state.lane, ego.y_m, float(half_w))
         new = next_state(state, DecisionInputs(snap.home_lane, lane, spacing.feasible, in_range, near,
                                                bool(in_lane)))
         return new, lane, spacing, now

@@ -59,8 +59,7 @@ class ObstacleArrays:
 
     def in_lane(self, lane: int, road: Road) -> np.ndarray:
         """Mask of the obstacles whose footprint overlaps the lane laterally."""
-        lo = road.y_right_m + lane * road.lane_width_m
-        return (self.y_m + self.half_y_m > lo) & (self.y_m - self.half_y_m < lo + road.lane_width_m)
+        return road.overlaps_lane(lane, self.y_m, self.half_y_m)
 
     def neighbours(self, lane: int, road: Road, x_m: float) -> tuple[int | None, int | None]:
         """Indices of the nearest obstacle of the lane ahead of X (centre strictly ahead: F) and

@@ -16,6 +16,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from sumo_apf.analysis.footprint import half_extents
 from sumo_apf.angles import wrap_angle
 from sumo_apf.control.fuzzy_pid import FuzzyPid
 from sumo_apf.control.lateral_mpc import LateralMpc
@@ -34,11 +35,14 @@ from sumo_apf.snapshot import Road, Snapshot
 from sumo_apf.vehicle.dynamics import BicycleModel
 from sumo_apf.vehicle.state import EgoState
 
-#: A SUMO-driven ego further than this from its lane's centre is recorded as changing lane.
-_LC_OFFSET_M = 0.25
 #: A driver whose speed reference is this far below the desired speed is recorded as following (a
 #: smooth following law, e.g. IDM's free-road term, dips a few mm/s below it on a free road).
 _FOLLOWING_MARGIN_MPS = 0.1
+
+
+def below_desired(speed_mps: float, desired_mps: float) -> bool:
+    """A speed (reference or actual) held below the desired speed: the driver is following."""
+    return speed_mps < desired_mps - _FOLLOWING_MARGIN_MPS
 
 
 @dataclass(frozen=True)
@@ -114,8 +118,7 @@ class StackDriver:
                         focus_range_m=float(plan.debug.get("focus_r_m", math.nan)),
                         following=bool(focus_id) and plan.mode == LK
                         and (plan.debug.get("following", 0.0) > 0.0  # eq (44)'s latch
-                             or plan.target_speed_mps
-                             < snap.desired_speed_mps - _FOLLOWING_MARGIN_MPS),
+                             or below_desired(plan.target_speed_mps, snap.desired_speed_mps)),
                         emergency=accel <= -self.brake_max_mps2)
 
     def move(self, ego: EgoState, decision: Decision) -> EgoState:
@@ -163,8 +166,7 @@ class CarefulStackDriver(StackDriver):
                         accel_demand_mps2=long.accel_mps2, mpc_status=mpc_debug.status,
                         mpc_solve_ms=mpc_debug.solve_ms, path_x_m=path_x, path_y_m=path_y,
                         focus_id=long.hazard_id,
-                        following=long.target_speed_mps
-                        < snap.desired_speed_mps - _FOLLOWING_MARGIN_MPS,
+                        following=below_desired(long.target_speed_mps, snap.desired_speed_mps),
                         emergency=long.phase == BRAKE)
 
 
@@ -177,6 +179,7 @@ class SumoDriver:
         self.road = road
         self.wheelbase_m = params.vehicle.wheelbase_m
         self.cg_to_front_m = params.vehicle.cg_to_front_m
+        self.length_m, self.width_m = params.vehicle.length_m, params.vehicle.width_m
         self.brake_max_mps2 = params.vehicle.brake_max_mps2
         self._watch = watch
         self._prev: tuple[float, float, float] | None = None  # time, yaw, speed
@@ -207,9 +210,10 @@ class SumoDriver:
         ay = ego.vx_mps * ego.yaw_rate_rps
         steer = math.atan(self.wheelbase_m * ego.yaw_rate_rps / max(ego.vx_mps, 1.0))
         lane = self.road.lane_of(ego.y_m)
-        mode = LC if abs(ego.y_m - self.road.lane_centre_m(lane)) > _LC_OFFSET_M else LK
+        _, half_w = half_extents(ego.yaw_rad, self.length_m, self.width_m)
+        mode = LK if self.road.inside_lane(lane, ego.y_m, float(half_w)) else LC
         following = (bool(self._leader) and mode == LK
-                     and ego.vx_mps < snap.desired_speed_mps - _FOLLOWING_MARGIN_MPS)
+                     and below_desired(ego.vx_mps, snap.desired_speed_mps))
         return Decision(steer_rad=steer, ax_mps2=ego.ax_mps2, ay_mps2=ay, ref_x_m=math.nan,
                         ref_y_m=math.nan, target_speed_mps=snap.desired_speed_mps, mode=mode,
                         focus_id=self._leader, following=following,

@@ -67,14 +67,20 @@ def _points(values: np.ndarray | None) -> str:
     return "" if values is None else " ".join(f"{v:.3f}" for v in values.tolist())
 
 
+#: the trajectory's angle columns: recorded in radians (and rad/s), reported in degrees
+_DEGREE_COLUMNS = {"yaw_deg": "yaw_rad", "yaw_rate_dps": "yaw_rate_rps", "steer_deg": "steer_rad",
+                   "sideslip_deg": "sideslip_rad"}
+
+
 class _Recorder:
-    """Preallocated per-step arrays of the trajectory and the safety inputs of the metrics."""
+    """Preallocated per-step arrays of the trajectory (SI: angles in radians) and the safety inputs
+    of the metrics."""
 
     def __init__(self, n_steps: int, keep_tables: bool, actors_radius_m: float,
                  frame: RoadFrame) -> None:
         self.n = 0
         self.frame = frame
-        self.cols = {c: np.full(n_steps, np.nan) for c in report.TRAJECTORY_COLUMNS
+        self.cols = {_DEGREE_COLUMNS.get(c, c): np.full(n_steps, np.nan) for c in report.TRAJECTORY_COLUMNS
                      if c not in report.TRAJECTORY_TEXT_COLUMNS}
         self.text: dict[str, list[str]] = {c: [] for c in report.TRAJECTORY_TEXT_COLUMNS
                                            if c not in ("plan_x_m", "plan_y_m")}
@@ -97,13 +103,13 @@ class _Recorder:
         c["x_m"][k], c["y_m"][k] = ego.x_m, ego.y_m
         c["s_m"][k], c["d_m"][k] = ego_road.x_m, ego_road.y_m - self.frame.y0_m
         self.safety["road_yaw_rad"][k] = ego_road.yaw_rad
-        c["yaw_deg"][k] = math.degrees(ego.yaw_rad)
+        c["yaw_rad"][k] = ego.yaw_rad
         c["speed_mps"][k] = ego.speed_mps
         c["vx_mps"][k], c["vy_mps"][k] = ego.vx_mps, ego.vy_mps
-        c["yaw_rate_dps"][k] = math.degrees(ego.yaw_rate_rps)
-        c["steer_deg"][k] = math.degrees(d.steer_rad)
+        c["yaw_rate_rps"][k] = ego.yaw_rate_rps
+        c["steer_rad"][k] = d.steer_rad
         c["ax_mps2"][k], c["ay_mps2"][k] = d.ax_mps2, d.ay_mps2
-        c["sideslip_deg"][k] = math.degrees(ego.sideslip_rad)
+        c["sideslip_rad"][k] = ego.sideslip_rad
         c["lane_index"][k] = lane
         c["ref_x_m"][k], c["ref_y_m"][k] = d.ref_x_m, d.ref_y_m
         c["target_speed_mps"][k] = d.target_speed_mps
@@ -122,10 +128,16 @@ class _Recorder:
         k = self.n
         self.vehicle_rows.extend((k, *v) for v in vehicles)
 
+    def si(self, column: str) -> np.ndarray:
+        """A recorded column as recorded (SI: angles in radians), the steps so far."""
+        return self.cols[column][:self.n]
+
     def trajectory(self) -> dict[str, Any]:
-        """The trajectory table (column -> values), jerk from the recorded ax."""
+        """The trajectory table (column -> values; angles in degrees), jerk from the recorded ax."""
         n = self.n
         table: dict[str, Any] = {c: v[:n] for c, v in self.cols.items()}
+        for deg, rad in _DEGREE_COLUMNS.items():
+            table[deg] = np.degrees(table.pop(rad))
         dt = np.diff(table["time_s"]) if n > 1 else np.array([])
         jerk = np.zeros(n)
         if n > 1:
@@ -397,8 +409,8 @@ def _result(scenario: Scenario, seed: int, rec: _Recorder, error: str | None,
         track = metrics.EgoTrack(
             time_s=traj["time_s"], x_m=along["x_m"], y_m=along["y_m"],
             yaw_rad=rec.safety["road_yaw_rad"][:n], speed_mps=traj["speed_mps"],
-            ay_mps2=traj["ay_mps2"], steer_rad=np.radians(traj["steer_deg"]),
-            sideslip_rad=np.radians(traj["sideslip_deg"]), jerk_mps3=traj["jerk_mps3"],
+            ay_mps2=traj["ay_mps2"], steer_rad=rec.si("steer_rad"),
+            sideslip_rad=rec.si("sideslip_rad"), jerk_mps3=traj["jerk_mps3"],
             lane_index=traj["lane_index"], min_gap_m=traj["min_gap_m"],
             collided=rec.collided[:n], leader_gap_m=traj["leader_gap_m"],
             leader_speed_mps=rec.safety["leader_speed_mps"][:n],
