@@ -29,7 +29,7 @@ from sumo_apf.params import ApfParams, Params
 from sumo_apf.planner import attraction
 from sumo_apf.planner.obstacles import ObstacleArrays, bumper_gaps_m
 from sumo_apf.planner.path import PathLimits, drivable_band_m, roll_out, speed_profile
-from sumo_apf.planner.plan import LK, Plan
+from sumo_apf.planner.plan import LK, Plan, PlanDebug
 from sumo_apf.planner.repulsion import MIN_DISTANCE_M
 from sumo_apf.planner.speed_reference import Lead, SpeedReference, ego_centre_x_m, path_leads
 from sumo_apf.snapshot import Snapshot
@@ -111,10 +111,7 @@ class ClassicApfPlanner:
         path = self._path(field, snap, profile)
         rho = np.hypot(obs.x_m - ego.x_m, obs.y_m - ego.y_m)
         near = int(rho.argmin()) if obs.n and rho.min() <= p.apf.classic_rho0_m else None  # repels
-        debug = {"F_att_x": att_x, "F_att_y": att_y, "F_rep_x": float(rep_x[0]), "F_rep_y": float(rep_y[0]),
-                 "F_x": f_x, "F_y": att_y + float(rep_y[0]), "speed_scale": scale,
-                 "focus": float(near) if near is not None else math.nan,
-                 "focus_r_m": p.apf.classic_rho0_m if near is not None else math.nan}
+        speed_rec = None
         if p.speed.acc_enabled:
             decels = self._speed.braking_mps2(snap.obstacles)
             touched, in_path = path_leads(obs, decels, path, np.arange(p.mpc.n_p + 1) * self._dt, ego,
@@ -127,8 +124,10 @@ class ClassicApfPlanner:
                 gap = bumper_gaps_m(obs, ego_centre_x_m(ego, p.vehicle), ego.yaw_rad, p.vehicle.length_m,
                                     p.vehicle.width_m)[leader]
                 follow = Lead(float(gap), float(obs.vx_mps[leader]), float(decels[leader]))
-            target, speed_dbg = self._speed.update(ego.speed_mps, target, follow, touched, in_path, True)
-            debug.update(speed_dbg)
+            target, speed_rec = self._speed.update(ego.speed_mps, target, follow, touched, in_path, True)
+        debug = PlanDebug(focus=near, focus_range_m=p.apf.classic_rho0_m if near is not None else math.nan,
+                          f_att_x_n=att_x, f_att_y_n=att_y, f_rep_x_n=float(rep_x[0]), f_rep_y_n=float(rep_y[0]),
+                          f_x_n=f_x, f_y_n=att_y + float(rep_y[0]), speed_scale=scale, speed=speed_rec)
         return Plan(path.x_m, path.y_m, path.yaw_rad, target, LK, snap.home_lane, debug)
 
     def _path(self, field: ClassicField, snap: Snapshot, target_mps: float):

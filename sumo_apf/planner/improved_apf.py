@@ -43,7 +43,7 @@ from sumo_apf.planner.lane_check import NO_LANE, LaneSpacing, gains_time, lane_s
 from sumo_apf.planner.lead_braking import needed_decel_mps2
 from sumo_apf.planner.obstacles import ObstacleArrays, bumper_gaps_m, lateral_overlap, touched_ahead
 from sumo_apf.planner.path import PathLimits, drivable_band_m, roll_out, speed_profile
-from sumo_apf.planner.plan import LC, LK, Plan
+from sumo_apf.planner.plan import LC, LK, Plan, PlanDebug
 from sumo_apf.planner.resultant import ImprovedField, ObstacleModel, ObstacleTerms
 from sumo_apf.planner.safety_distance import braking_distance_m
 from sumo_apf.planner.speed_reference import Lead, SpeedReference, ego_centre_x_m, path_leads
@@ -163,7 +163,7 @@ class ImprovedApfPlanner:
         if new.mode == LC and ay_need > limits.ay_max_mps2:  # urgency-scaled lateral bound
             limits = dataclasses.replace(limits, ay_max_mps2=min(ay_need, urgent))
         goal_y = road.lane_centre_m(new.lane) if new.mode == LC else math.nan
-        speed_dbg: dict[str, float] = {}
+        speed_rec = None
         if p.speed.acc_enabled:
             horizon_s = float(self._t_s[-1])
             path, t = self._path(field, snap, self._speed.profile_target_mps(snap.ego.speed_mps, v_d, horizon_s),
@@ -179,7 +179,7 @@ class ImprovedApfPlanner:
                                           p.speed.cut_in_horizon_s)
             if follow is not None:
                 in_path.append(follow)
-            target, speed_dbg = self._speed.update(snap.ego.speed_mps, v_d, follow, touched, in_path, defer)
+            target, speed_rec = self._speed.update(snap.ego.speed_mps, v_d, follow, touched, in_path, defer)
             cap = math.nan
         else:
             path, t = self._path(field, snap, target, limits, goal_y)
@@ -189,9 +189,9 @@ class ImprovedApfPlanner:
             if cap < target:                                  # the footprint cap (paper's form off)
                 target = cap
                 path, t = self._path(field, snap, target, limits, goal_y)
-        debug = self._debug(field, now, snap, leader, spacing, new, cap)
-        debug.update(speed_dbg, path_ay_max_mps2=limits.ay_max_mps2,
-                     lateral_need_mps2=ay_need if math.isfinite(ay_need) else math.nan)  # nan: too late
+        debug = dataclasses.replace(self._debug(field, now, snap, leader, spacing, new, cap), speed=speed_rec,
+                                    path_ay_max_mps2=limits.ay_max_mps2,
+                                    lateral_need_mps2=ay_need if math.isfinite(ay_need) else math.nan)
         return Plan(path.x_m, path.y_m, path.yaw_rad, target, new.mode, new.lane, debug)
 
     def _lateral_need_mps2(self, obs: ObstacleArrays, gaps_m: np.ndarray, snap: Snapshot,
@@ -238,8 +238,8 @@ class ImprovedApfPlanner:
         return path, self._t_s
 
     def _debug(self, field: ImprovedField, now: ObstacleTerms, snap: Snapshot, leader: int | None,
-               spacing: LaneSpacing, state: DecisionState, cap_mps: float) -> dict[str, float]:
-        """The force breakdown at the ego and the decision's quantities (nan where undefined)."""
+               spacing: LaneSpacing, state: DecisionState, cap_mps: float) -> PlanDebug:
+        """The force breakdown at the ego and the decision's quantities."""
         ego, apf = snap.ego, self._p.apf
         v_in = float(now.v_rel_in_range_mps()[0])
         gain = attraction.attraction_gain(apf, v_in)
@@ -252,18 +252,16 @@ class ImprovedApfPlanner:
         threat = int(inside[np.argmin(now.d_m[0, inside])]) if inside.size else None
         focus = leader if state.following else threat  # the vehicle followed, else the nearest threat
         nan = math.nan
-        return {
-            "F_road_y": road_y, "F_att_x": att_x, "F_att_y": att_y, "F_rep_x": rep_x, "F_rep_y": rep_y,
-            "F_x": att_x + rep_x, "F_y": att_y + rep_y + road_y,
-            "r_m": float(now.r_m[0, threat]) if threat is not None else nan,
-            "d_m": float(now.d_m[0, threat]) if threat is not None else nan,
-            "T_l": float(now.threat[0, threat]) if threat is not None else nan,
-            "leader_d_m": float(now.d_m[0, leader]) if leader is not None else nan,
-            "leader_r_m": float(now.r_m[0, leader]) if leader is not None else nan,
-            "S_brake_m": float(now.s_brake_m[0, leader]) if leader is not None else nan,
-            "S_steer_m": spacing.s_steer_m, "S_r_m": spacing.s_r_m, "S_f_m": spacing.s_f_m,
-            "lc_feasible": float(spacing.feasible), "following": float(state.following),
-            "speed_cap_mps": cap_mps,
-            "focus": float(focus) if focus is not None else nan,
-            "focus_r_m": float(now.r_m[0, focus]) if focus is not None else nan,
-        }
+        return PlanDebug(
+            focus=focus, focus_range_m=float(now.r_m[0, focus]) if focus is not None else nan,
+            following=state.following,
+            f_road_y_n=road_y, f_att_x_n=att_x, f_att_y_n=att_y, f_rep_x_n=rep_x, f_rep_y_n=rep_y,
+            f_x_n=att_x + rep_x, f_y_n=att_y + rep_y + road_y,
+            threat_range_m=float(now.r_m[0, threat]) if threat is not None else nan,
+            threat_distance_m=float(now.d_m[0, threat]) if threat is not None else nan,
+            threat_level=float(now.threat[0, threat]) if threat is not None else nan,
+            leader_distance_m=float(now.d_m[0, leader]) if leader is not None else nan,
+            leader_range_m=float(now.r_m[0, leader]) if leader is not None else nan,
+            s_brake_m=float(now.s_brake_m[0, leader]) if leader is not None else nan,
+            s_steer_m=spacing.s_steer_m, s_r_m=spacing.s_r_m, s_f_m=spacing.s_f_m,
+            lc_feasible=spacing.feasible, speed_cap_mps=cap_mps)

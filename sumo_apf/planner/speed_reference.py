@@ -33,6 +33,7 @@ import numpy as np
 from sumo_apf.params import Params, VehicleParams
 from sumo_apf.planner.lead_braking import BRAKING_MPS2, BrakingTracker, needed_decel_mps2
 from sumo_apf.planner.obstacles import ObstacleArrays, bumper_gaps_m, intruding_ahead, lateral_overlap, touched_ahead
+from sumo_apf.planner.plan import SpeedRecord
 from sumo_apf.snapshot import Obstacle
 from sumo_apf.vehicle.state import EgoState
 
@@ -125,7 +126,7 @@ class SpeedReference:
         return min(hits, key=lambda c: c.gap_m) if hits else None
 
     def update(self, v_mps: float, desired_mps: float, follow: Lead | None, touched: list[Lead],
-               in_path: list[Lead], defer_braking: bool = False) -> tuple[float, dict[str, float]]:
+               in_path: list[Lead], defer_braking: bool = False) -> tuple[float, SpeedRecord]:
         """The target speed for the fuzzy-PID this period and the layer's record. ``defer_braking``:
         a lane change is open past ``follow``, so the IDM does not brake for it (the decision to
         change lane answers it) but still does not accelerate towards it, as long as ``follow``
@@ -138,7 +139,7 @@ class SpeedReference:
         if hit is not None:                               # full braking, no jerk limit
             self._a_ref = -self._brake
             self._v_ref = v_mps
-            return 0.0, {"a_ref_mps2": self._a_ref, "emergency": 1.0, "aeb_gap_m": hit.gap_m}
+            return 0.0, SpeedRecord(self._a_ref, True, hit.gap_m)
         a = idm_accel_mps2(v_mps, desired_mps, sp)
         if follow is not None:
             a_follow = idm_accel_mps2(v_mps, desired_mps, sp, follow.gap_m, follow.v_mps)
@@ -157,7 +158,7 @@ class SpeedReference:
         if free and desired_mps - v_ref <= CRUISE_SNAP_MPS:
             v_ref = max(desired_mps, 0.0)
         self._v_ref = v_ref
-        return v_ref, {"a_ref_mps2": self._a_ref, "emergency": 0.0, "aeb_gap_m": math.nan}
+        return v_ref, SpeedRecord(self._a_ref, False)
 
 
 def leads(gaps_m: np.ndarray, speeds_mps: np.ndarray, decels_mps2: np.ndarray) -> list[Lead]:

@@ -106,18 +106,18 @@ class StackDriver:
         accel, _ = self.pid.update(snap.ego.vx_mps, plan.target_speed_mps)
         self._watch.lap("fuzzy_pid")
         ax, ay = self.model.accelerations(snap.ego, steer)
-        focus = plan.debug.get("focus", math.nan)
-        focus_id = snap.obstacles[int(focus)].id if math.isfinite(focus) else ""
+        focus = plan.debug.focus
+        focus_id = snap.obstacles[focus].id if focus is not None else ""
         path_x, path_y, _ = self.frame.to_network(plan.x_m, plan.y_m)
         return Decision(steer_rad=steer, ax_mps2=ax, ay_mps2=ay, ref_x_m=float(path_x[1]),
                         ref_y_m=float(path_y[1]), target_speed_mps=plan.target_speed_mps,
                         mode=plan.mode, accel_demand_mps2=accel, mpc_status=mpc_debug.status,
                         mpc_solve_ms=mpc_debug.solve_ms,
-                        force_y_n=float(plan.debug.get("F_y", math.nan)),
+                        force_y_n=plan.debug.f_y_n,
                         path_x_m=path_x, path_y_m=path_y, focus_id=focus_id,
-                        focus_range_m=float(plan.debug.get("focus_r_m", math.nan)),
+                        focus_range_m=plan.debug.focus_range_m,
                         following=bool(focus_id) and plan.mode == LK
-                        and (plan.debug.get("following", 0.0) > 0.0  # eq (44)'s latch
+                        and (plan.debug.following  # eq (44)'s latch
                              or below_desired(plan.target_speed_mps, snap.desired_speed_mps)),
                         emergency=accel <= -self.brake_max_mps2)
 

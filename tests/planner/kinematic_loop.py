@@ -9,6 +9,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from sumo_apf.params import Params
+from sumo_apf.planner.plan import PlanDebug
 from sumo_apf.snapshot import Obstacle, Road, Snapshot
 from sumo_apf.vehicle.state import EgoState
 
@@ -41,7 +42,7 @@ class Trace:
     mode: list[str]
     target_lane: np.ndarray
     others_x_m: np.ndarray
-    debug: list[dict[str, float]]
+    debug: list[PlanDebug]
 
 
 def _along(xs: np.ndarray, ys: np.ndarray, yaws: np.ndarray, s_m: float) -> tuple[float, float, float]:

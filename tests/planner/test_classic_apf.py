@@ -70,4 +70,4 @@ def test_plan_contract_and_full_speed_on_a_free_road():
     assert plan.x_m.shape == plan.y_m.shape == plan.yaw_rad.shape == (P.mpc.n_p + 1,)
     assert plan.mode == LK and plan.target_lane == 0 and plan.target_speed_mps == 20.0
     assert plan.y_m == pytest.approx(np.full(P.mpc.n_p + 1, LANE0_Y_M))
-    assert all(isinstance(v, float) for v in plan.debug.values())
+    assert plan.debug.focus is None and plan.debug.speed_scale == 1.0

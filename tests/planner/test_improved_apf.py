@@ -94,8 +94,10 @@ def test_plan_contract():
     assert plan.x_m.shape == plan.y_m.shape == plan.yaw_rad.shape == (P.mpc.n_p + 1,)
     assert (plan.x_m[0], plan.y_m[0], plan.yaw_rad[0]) == (0.0, LANE0_Y_M, 0.0)
     assert plan.mode in (LK, LC) and plan.target_lane in (0, 1)
-    keys = {"F_road_y", "F_rep_x", "F_rep_y", "F_att_x", "F_att_y", "r_m", "S_brake_m", "S_steer_m"}
-    assert keys <= plan.debug.keys() and all(isinstance(v, float) for v in plan.debug.values())
+    numbers = plan.debug.numbers()  # SCENARIO_3: OB ahead in range, F in the left lane
+    assert all(math.isfinite(numbers[k]) for k in ("f_road_y_n", "f_rep_x_n", "f_att_x_n", "f_y_n",
+                                                   "leader_range_m", "s_brake_m", "s_steer_m"))
+    assert numbers["f_y_n"] == pytest.approx(numbers["f_att_y_n"] + numbers["f_rep_y_n"] + numbers["f_road_y_n"])
     longer = ImprovedApfPlanner(build_params({"mpc.n_p": 40}), DT_S).plan(snap)
     assert longer.x_m.shape == (41,)
 
@@ -116,11 +118,12 @@ def test_speed_cap_for_a_vehicle_the_footprint_would_touch():
     snap = Snapshot(0.0, EgoState(0.0, LANE0_Y_M, 0.0, 20.0), (cut_in,), ROAD, 20.0, 0)
     paper = build_params({"speed.acc_enabled": 0})
     plan = ImprovedApfPlanner(paper, DT_S).plan(snap)
-    assert plan.mode == LC and plan.target_speed_mps == 17.0 and plan.debug["speed_cap_mps"] == 17.0
+    assert plan.mode == LC and plan.target_speed_mps == 17.0 and plan.debug.speed_cap_mps == 17.0
     # with the longitudinal layers: the comfort brake, its first step jerk-limited (2.5 m/s^3)
     plan = ImprovedApfPlanner(P, DT_S).plan(snap)
-    assert plan.debug["a_ref_mps2"] == pytest.approx(-2.5 * DT_S) and plan.target_speed_mps < 20.0
-    assert plan.debug["emergency"] == 0.0  # 3.5 m > 3 * 0.4 + 9 / 10.94 + 1 = 3.02 m
+    assert plan.debug.speed is not None
+    assert plan.debug.speed.a_ref_mps2 == pytest.approx(-2.5 * DT_S) and plan.target_speed_mps < 20.0
+    assert not plan.debug.speed.emergency  # 3.5 m > 3 * 0.4 + 9 / 10.94 + 1 = 3.02 m
 
 
 SPEED = st.floats(-5.0, 45.0)
@@ -142,4 +145,4 @@ def test_finite_plan_for_any_finite_snapshot(y, yaw, speed, vy, obstacles, with_
         assert np.all(np.isfinite(plan.x_m)) and np.all(np.isfinite(plan.y_m))
         assert np.all(np.isfinite(plan.yaw_rad)) and plan.x_m.shape == (P.mpc.n_p + 1,)
         assert math.isfinite(plan.target_speed_mps) and 0.0 <= plan.target_speed_mps <= 20.0
-        assert all(not math.isinf(v) for v in plan.debug.values())
+        assert all(not math.isinf(v) for v in plan.debug.numbers().values())

@@ -33,7 +33,7 @@ def test_reference_respects_the_jerk_and_deceleration_limits():
     v, accels = 20.0, []
     for _ in range(80):
         target, dbg = ref.update(v, 20.0, Lead(40.0, 10.0), [], [])
-        accels.append(dbg["a_ref_mps2"])
+        accels.append(dbg.a_ref_mps2)
         v = target
     jerks = [abs(b - a) / DT for a, b in zip(accels, accels[1:])]
     assert max(jerks) <= SP.jerk_max_mps3 + 1e-9 and min(accels) >= -SP.decel_max_mps2 - 1e-9
@@ -43,7 +43,7 @@ def test_reference_respects_the_jerk_and_deceleration_limits():
 def test_emergency_brakes_fully_and_can_be_switched_off():
     lead = Lead(20.0, 0.0)  # 20 m to a stationary car at 20 m/s: braking needs 45.6 m
     target, dbg = SpeedReference(P, DT).update(20.0, 20.0, None, [], [lead])
-    assert target == 0.0 and dbg["emergency"] == 1.0 and dbg["a_ref_mps2"] == -P.vehicle.brake_max_mps2
+    assert target == 0.0 and dbg.emergency and dbg.a_ref_mps2 == -P.vehicle.brake_max_mps2
     off = build_params({"speed.aeb_enabled": 0})
     target, dbg = SpeedReference(off, DT).update(20.0, 20.0, None, [], [lead])
-    assert dbg["emergency"] == 0.0 and target > 19.0
+    assert not dbg.emergency and target > 19.0
