@@ -190,11 +190,10 @@ class VehicleParams:
     delta_max_deg: float = _p(25.0, "delta_max", "deg", "(17),(40)", 0.0, 60.0, True,
                               doc="max front-wheel angle")
     accel_max_mps2: float = _p(3.0, "-", "m/s^2", "-", 0.0, 10.0, True, doc="max drive acceleration")
-    brake_max_mps2: float = _p(7.59, "-", "m/s^2", "-", 0.0, 15.0, True,
-                               doc="the brakes' limit (0.774 g, UN R157's careful driver in the same "
-                                   "car, so 'preventable' compares drivers, not brakes); reached only "
-                                   "by the emergency brake, whose test still assumes Table 1's a_be. "
-                                   "5.47 (a_be): the paper's car")
+    brake_max_mps2: float = _p(5.47, "a_be", "m/s^2", "(46)", 0.0, 15.0, True,
+                               doc="the brakes' limit, Table 1's a_be (0.56 g); reached only by the "
+                                   "emergency brake, whose test assumes a_be whatever this is. 7.59 "
+                                   "(0.774 g): UN R157's careful driver's brakes, like for like")
     drive_lag_s: float = _p(0.3, "tau", "s", "-", 0.0, 5.0, True,
                             doc="first-order lag of the longitudinal response (stands in for "
                                 "CarSim's pedal solver)")
