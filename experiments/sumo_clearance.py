@@ -2,12 +2,15 @@
 
 For each episode of the density sweep's scenario (improved APF) at the given flows and seeds:
 every pass (a pair of vehicles whose footprints' X extents overlap, beside each other) gives its
-smallest footprint distance; ego passes also say who closed the lateral gap at that moment (the
-ego's lateral speed towards the other against the other's towards the ego). Prints one line per
-group and the SSM comparison, and writes results/sumo_clearance/passes.csv and episodes.csv
-(the metrics rows).
+smallest footprint distance. Each ego pass also says who closed the lateral gap: over the window
+from the last step before that minimum at which the two bounding boxes were at least
+``MIN_GAP_LAT_M`` apart across the road (SL2015's default minGapLat; the pair's first step if
+never) to the minimum, the ego's lateral displacement towards the other and the other's towards
+the ego. **The ego moved into them** where the ego's is the larger. Prints one line per group, the
+passes below ``TARGET_M`` with who moved, and the SSM comparison, and writes
+results/sumo_clearance/passes.csv and episodes.csv (the metrics rows).
 
-    python experiments/sumo_clearance.py [--flows 900,1200] [--seeds 10] [--workers 2]
+    python experiments/sumo_clearance.py [--flows 300,600,900,1200] [--seeds 20] [--workers 2]
         [--set KEY=VALUE ...]
 """
 from __future__ import annotations
@@ -22,8 +25,10 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
 SCENARIO = ROOT / "experiments" / "scenarios" / "random_overtake.toml"
-COLUMNS = ("flow_vph_per_lane", "seed", "pair", "a", "b", "time_s", "gap_m", "ego_closing_mps",
-           "other_closing_mps")
+COLUMNS = ("flow_vph_per_lane", "seed", "pair", "a", "b", "time_s", "gap_m", "window_start_s",
+           "ego_closing_m", "other_closing_m")
+MIN_GAP_LAT_M = 0.6  # SL2015's default minGapLat: the lateral gap SUMO's drivers aim to keep
+TARGET_M = 0.45      # the clearance SUMO's drivers should keep from the ego unless it moved in
 
 
 def _passes(flow: float, seed: int, overrides: dict) -> tuple[list[dict], dict]:
@@ -40,24 +45,27 @@ def _passes(flow: float, seed: int, overrides: dict) -> tuple[list[dict], dict]:
     rel = conflicts.relations(ego, others)
     out: list[dict] = []
     ids = others.id.astype(str)
-    dt = sc.step_s
-    # the others' lateral speeds from their recorded y (central differences per vehicle)
-    vy = np.zeros(len(others))
-    for vid in np.unique(ids):
-        rows = np.flatnonzero(ids == vid)
-        rows = rows[np.argsort(others.step[rows])]
-        if rows.size > 1:
-            vy[rows] = np.gradient(others.y_m[rows], others.step[rows] * dt)
+    ehy = footprint.half_extents(ego.yaw_rad, ego.length_m, ego.width_m)[1]
+    ohy = footprint.half_extents(others.yaw_rad, others.length_m, others.width_m)[1]
     beside = rel.lon_overlap & (rel.side >= 2)
     for vid in np.unique(ids[beside]):
         rows = np.flatnonzero(beside & (ids == vid))
         w = rows[np.argmin(rel.distance_m[rows])]
         k = others.step[w]
         toward = 1.0 if others.y_m[w] > ego.y_m[k] else -1.0   # from the ego to the other
+        # the window: back from the minimum to the last step with MIN_GAP_LAT_M across the road
+        track = np.flatnonzero((ids == vid) & (others.step <= k))
+        track = track[np.argsort(others.step[track])]
+        ks = others.step[track]
+        lat_gap = np.abs(others.y_m[track] - ego.y_m[ks]) - ohy[track] - ehy[ks]
+        wide = np.flatnonzero(lat_gap >= MIN_GAP_LAT_M)
+        w0 = track[wide[-1]] if wide.size else track[0]
+        k0 = others.step[w0]
         out.append({"flow_vph_per_lane": flow, "seed": seed, "pair": "ego-sumo", "a": "ego",
                     "b": vid, "time_s": float(ego.time_s[k]), "gap_m": float(rel.distance_m[w]),
-                    "ego_closing_mps": float(toward * ego.vy_mps[k]),
-                    "other_closing_mps": float(-toward * vy[w])})
+                    "window_start_s": float(ego.time_s[k0]),
+                    "ego_closing_m": float(toward * (ego.y_m[k] - ego.y_m[k0])),
+                    "other_closing_m": float(-toward * (others.y_m[w] - others.y_m[w0]))})
     # SUMO-SUMO passes: every pair at every step, X extents overlapping, not the same lane slot
     best: dict[tuple[str, str], tuple[float, float]] = {}
     for k in np.unique(others.step):
@@ -82,15 +90,15 @@ def _passes(flow: float, seed: int, overrides: dict) -> tuple[list[dict], dict]:
                     best[key] = (float(dist), float(ego.time_s[k]))
     for (a, b), (gap, t) in best.items():
         out.append({"flow_vph_per_lane": flow, "seed": seed, "pair": "sumo-sumo", "a": a,
-                    "b": b, "time_s": t, "gap_m": gap, "ego_closing_mps": math.nan,
-                    "other_closing_mps": math.nan})
+                    "b": b, "time_s": t, "gap_m": gap, "window_start_s": math.nan,
+                    "ego_closing_m": math.nan, "other_closing_m": math.nan})
     return out, {"flow_vph_per_lane": flow, **r.row}
 
 
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--flows", default="900,1200")
-    p.add_argument("--seeds", type=int, default=10)
+    p.add_argument("--flows", default="300,600,900,1200")  # the density sweep's
+    p.add_argument("--seeds", type=int, default=20)
     p.add_argument("--workers", type=int, default=2)
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
     p.add_argument("--out", type=Path, default=ROOT / "results" / "sumo_clearance")
@@ -121,17 +129,20 @@ def main() -> None:
           f"SSM's: {len(both)}, correlation {np.corrcoef(ours, ssm)[0, 1]:.2f}; SSM TTC < 1 s "
           f"where ours >= 3 s: {int(np.sum((ssm < 1.0) & (ours >= 3.0)))}; events "
           f"{sum(e['n_events'] for e in ok)}, min_lat_gap_m < 0.45 m in "
-          f"{sum(e['min_lat_gap_m'] < 0.45 for e in ok)} episodes")
+          f"{sum(e['min_lat_gap_m'] < TARGET_M for e in ok)} episodes")
     for pair in ("ego-sumo", "sumo-sumo"):
         g = np.array([r["gap_m"] for r in rows if r["pair"] == pair])
         print(f"{pair}: {g.size} passes, min {g.min():.3f} m, 5th percentile "
-              f"{np.percentile(g, 5):.3f} m, below 0.45 m: {np.sum(g < 0.45)}")
-    close = [r for r in rows if r["pair"] == "ego-sumo" and r["gap_m"] < 0.45]
-    ego_moved = [r for r in close if r["ego_closing_mps"] > max(r["other_closing_mps"], 0.0)]
-    print(f"ego-sumo passes below 0.45 m: {len(close)}, of which the ego closed faster: "
-          f"{len(ego_moved)}; the rest: " + ", ".join(
-              f"flow {r['flow_vph_per_lane']:g} seed {r['seed']} {r['b']} {r['gap_m']:.2f} m "
-              f"at {r['time_s']:.2f} s" for r in close if r not in ego_moved))
+              f"{np.percentile(g, 5):.3f} m, below {TARGET_M} m: {np.sum(g < TARGET_M)}")
+    close = [r for r in rows if r["pair"] == "ego-sumo" and r["gap_m"] < TARGET_M]
+    ego_moved = [r for r in close if r["ego_closing_m"] > r["other_closing_m"]]
+    print(f"ego-sumo passes below {TARGET_M} m: {len(close)}, of which the ego moved into them: "
+          f"{len(ego_moved)}")
+    for r in close:
+        print(f"  flow {r['flow_vph_per_lane']:g} seed {r['seed']} {r['b']}: {r['gap_m']:.3f} m "
+              f"at {r['time_s']:.2f} s; since {r['window_start_s']:.2f} s the ego closed "
+              f"{r['ego_closing_m']:+.2f} m, the other {r['other_closing_m']:+.2f} m"
+              + (" (the ego moved into them)" if r in ego_moved else ""))
 
 
 if __name__ == "__main__":

@@ -282,6 +282,12 @@ class SimParams:
         doc="our ego is this much wider on each side in SUMO, so SL2015's drivers, which keep "
             "clear only of the sublanes a vehicle occupies, pass it no closer (SL2015's default "
             "minGapLat); 0: its true width")
+    ego_margin_within_lanes: int = _p(
+        1, "-", "0/1", "-", 0, 1,
+        doc="1: that margin stops at a lane boundary the ego's true footprint does not cross, so "
+            "SL2015 does not take the ego for the leader/follower of a car in the next lane and "
+            "skip it in its lane-change check (sim/ego_box.py; measured: a car crept in ahead of "
+            "the ego and passed it at 0.29 m); 0: the margin on every side")
 
 
 @dataclass(frozen=True)

@@ -34,9 +34,11 @@ import traci
 from libsumo import constants as tc
 
 from sumo_apf.params import Params
+from sumo_apf.sim.ego_box import lane_boundaries_m, lateral_box
 from sumo_apf.sim.frames import front_bumper, nav_angle_deg
 from sumo_apf.sim.network import NET_FILE, VTYPES_FILE, load_network
 from sumo_apf.sim.sumo_paths import binary
+from sumo_apf.snapshot import Road
 from sumo_apf.vehicle.state import EgoState
 
 _SUMO_ERRORS = (libsumo.TraCIException, libsumo.FatalTraCIError,
@@ -85,6 +87,7 @@ class BridgeConfig:
     ego_width_m: float
     ego_cg_to_front_m: float
     ego_lateral_margin_m: float = 0.0
+    ego_margin_within_lanes: bool = False
     gui: bool = False
     net_file: Path = NET_FILE
     route_files: tuple[Path, ...] = ()  # extra route files, loaded after the packaged vtypes
@@ -103,7 +106,8 @@ class BridgeConfig:
                    context_range_m=params.sim.context_range_m,
                    ego_length_m=v.length_m, ego_width_m=v.width_m,
                    ego_cg_to_front_m=v.cg_to_front_m,
-                   ego_lateral_margin_m=params.sim.ego_lateral_margin_m, **kwargs)
+                   ego_lateral_margin_m=params.sim.ego_lateral_margin_m,
+                   ego_margin_within_lanes=bool(params.sim.ego_margin_within_lanes), **kwargs)
 
 
 class TypeInfo(NamedTuple):
@@ -186,6 +190,9 @@ class SumoBridge:
         self._mass_kg: dict[str, float] = {}  # per-vehicle overrides
         self._decel_mps2: dict[str, float] = {}
         self._lengths: dict[str, float] = {}  # scripted actors' lengths, read once
+        self._ego_margin_m = 0.0  # sim.ego_lateral_margin_m for our ego, 0 for a SUMO-driven one
+        self._shown_width_m: float | None = None  # the ego's width in SUMO now (sim/ego_box.py)
+        self._road = Road()  # the network's, once started
         self.route_id = "r_" + config.edge_id
         self.n_lanes = 0
         self.road_length_m = 0.0
@@ -210,6 +217,7 @@ class SumoBridge:
         if net.edge_id != self.config.edge_id:
             raise SumoError(f"network {self.config.net_file} has no edge {self.config.edge_id!r}")
         self.n_lanes, self.road_length_m = net.road.n_lanes, net.length_m
+        self._road = net.road
         self.lane_speed_mps = list(net.lane_speeds_mps)
         cmd = sumo_command(self.config)
         if self.config.gui:
@@ -282,14 +290,15 @@ class SumoBridge:
         """The ego, its centre of gravity (``EgoState.x_m``) at ``x_centre_m`` on ``lane``, with
         the SSM device. ``driven_by_sumo=False``: SUMO does not drive it (speedMode 0,
         laneChangeMode 0; call :meth:`push_ego` every step) and sees it ``ego_lateral_margin_m``
-        wider on each side: SL2015's drivers keep no lateral gap from a vehicle with which they
-        share no sublane, and SUMO places our ego anywhere across its lane (their own cars
-        keep to their lane's centre), so without the margin they pass it within centimetres.
-        True (the ``sumo`` baseline): Krauss/SL2015 drive it, at its true width, with
-        ``speed_mps`` as its maximum (desired) speed."""
+        wider on each side, the margin kept inside the lanes it occupies where
+        ``ego_margin_within_lanes`` (:mod:`sumo_apf.sim.ego_box` says why). True (the ``sumo``
+        baseline): Krauss/SL2015 drive it, at its true width, with ``speed_mps`` as its maximum
+        (desired) speed."""
         api = self._require()
         cfg = self.config
-        width = cfg.ego_width_m + (0.0 if driven_by_sumo else 2.0 * cfg.ego_lateral_margin_m)
+        self._ego_margin_m = 0.0 if driven_by_sumo else cfg.ego_lateral_margin_m
+        # placed on the lane's centre (insert checks the lane)
+        _, width = self._shown_lateral_box(self._road.lane_centre_m(lane))
         self.insert(veh_id, "ego", lane, x_centre_m + cfg.ego_cg_to_front_m, speed_mps,
                     cfg.ego_length_m, width)
         try:
@@ -302,8 +311,14 @@ class SumoBridge:
                                          CONTEXT_VARS)
         except _SUMO_ERRORS as e:
             raise SumoError(f"ego {veh_id!r} rejected: {_one_line(e)}") from e
-        self._ego_id = veh_id
+        self._ego_id, self._shown_width_m = veh_id, width
         self._context, self._placed = None, True  # fresh results only after a step
+
+    def _shown_lateral_box(self, y_m: float) -> tuple[float, float]:
+        """(centre offset, width) of the box SUMO is shown of our ego with its centre at ``y_m``."""
+        cfg = self.config
+        return lateral_box(y_m, cfg.ego_width_m, self._ego_margin_m, lane_boundaries_m(self._road),
+                           cfg.ego_margin_within_lanes, cfg.lateral_resolution_m)
 
     def insert(self, veh_id: str, vtype: str, lane: int, front_m: float, speed_mps: float,
                length_m: float | None = None, width_m: float | None = None) -> None:
@@ -416,8 +431,15 @@ class SumoBridge:
         decisions, together with this pose (one step of lag)."""
         api = self._require()
         xf, yf = front_bumper(state.x_m, state.y_m, state.yaw_rad, self.config.ego_cg_to_front_m)
+        # SUMO's lateral position is that of the pushed front bumper; the shown box's centre
+        # line is it shifted across the road (sim/ego_box.py)
+        offset, width = self._shown_lateral_box(yf)
         try:
-            api.vehicle.moveToXY(self._ego_id, "", -1, xf, yf, nav_angle_deg(state.yaw_rad), 2)
+            if self._shown_width_m is None or abs(width - self._shown_width_m) > 1e-4:
+                api.vehicle.setWidth(self._ego_id, width)
+                self._shown_width_m = width
+            api.vehicle.moveToXY(self._ego_id, "", -1, xf, yf + offset,
+                                 nav_angle_deg(state.yaw_rad), 2)
         except _SUMO_ERRORS as e:
             raise SumoError(f"cannot move the ego {self._ego_id!r}: {_one_line(e)}") from e
         self._pushed = (state.speed_mps, state.ax_mps2)
