@@ -1,9 +1,10 @@
 """Our TTC, DRAC and PET against CommonRoad-CriMe's on exported episodes.
 
 commonroad-crime pins osqp 0.6 (through commonroad-clcs), which our lateral MPC (osqp 1.x) cannot
-use, so it lives in its own environment, which needs only numpy besides CriMe:
+use, so it lives in its own environment, which needs only numpy besides CriMe. The suite builds
+it and runs this script there (tests/io/test_crime_crosscheck.py, tests/io/crime_venv.py); by hand:
 
-    python3 -m venv /tmp/crime && /tmp/crime/bin/pip install commonroad-crime
+    python3 -m venv /tmp/crime && /tmp/crime/bin/pip install -r tests/io/crime_requirements.txt
     sumo-apf scenario experiments/scenarios/scenario1.toml --out results/scenario1 --no-plots
     sumo-apf export commonroad results/scenario1
     PYTHONPATH=. /tmp/crime/bin/python experiments/crime_crosscheck.py [-v] results/scenario1 [...]

@@ -1,7 +1,7 @@
 """`sumo-apf export commonroad`: a real SUMO episode (scenario 1) written as a CommonRoad scenario,
 read back with CommonRoad's own reader, and our TTC, DRAC and PET checked against an independent
 computation with shapely on the read-back obstacles (CommonRoad-CriMe itself needs osqp 0.6,
-which our MPC cannot use: experiments/crime_crosscheck.py runs it in its own environment)."""
+which our MPC cannot use: tests/io/test_crime_crosscheck.py runs it in its own environment)."""
 import csv
 import math
 from pathlib import Path
