@@ -8,7 +8,6 @@ import re
 import subprocess
 from pathlib import Path
 
-import pytest
 from crime_venv import ensure_venv
 
 from sumo_apf.cli import main
@@ -21,30 +20,25 @@ LINE = re.compile(r"headway (\d+) steps.*TTC (\d+) steps.*DRAC (\d+) steps.*CriM
                   r"\[(.*?)\]; ours min_pet_s (\S+)")
 
 
-@pytest.fixture(scope="module")
-def crosscheck(tmp_path_factory):
-    """The cross-check's output on scenario 1 (braking behind OB) and scenario 3 (a lane change
-    past OB), each exported with ``sumo-apf export commonroad``."""
+def test_crime_agrees_within_the_stated_tolerances_on_both_episodes(tmp_path):
+    """Scenario 1 (braking behind OB) and scenario 3 (a lane change past OB), each run in SUMO and
+    exported with ``sumo-apf export commonroad``; one test, so that pytest-xdist builds and runs
+    CriMe once."""
     runs = []
     for name in ("scenario1", "scenario3"):
-        out = tmp_path_factory.mktemp(name)
+        out = tmp_path / name
         run_episode(load_scenario(SCENARIOS / f"{name}.toml"), 0, out_dir=out)
         assert main(["export", "commonroad", str(out)]) == 0
         runs.append(str(out))
     python = ensure_venv()
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
-    return subprocess.run([str(python), str(ROOT / "experiments" / "crime_crosscheck.py"), *runs],
+    done = subprocess.run([str(python), str(ROOT / "experiments" / "crime_crosscheck.py"), *runs],
                           capture_output=True, text=True, env=env, cwd=ROOT, timeout=600)
-
-
-def test_crime_agrees_within_the_stated_tolerances(crosscheck):
-    assert crosscheck.returncode == 0, crosscheck.stdout + crosscheck.stderr
-    assert crosscheck.stdout.splitlines()[-1].endswith(": agree")
-
-
-def test_every_measure_was_compared_on_both_episodes(crosscheck):
-    found = [LINE.search(line) for line in crosscheck.stdout.splitlines()[:-1]]
-    assert len(found) == 2 and all(found), crosscheck.stdout + crosscheck.stderr
+    assert done.returncode == 0, done.stdout + done.stderr
+    lines = done.stdout.splitlines()
+    assert lines[-1].endswith(": agree")
+    found = [LINE.search(line) for line in lines[:-1]]
+    assert len(found) == 2 and all(found), done.stdout + done.stderr
     for m in found:
         n_headway, n_ttc, n_drac = (int(m.group(i)) for i in (1, 2, 3))
         assert n_headway > 0 and n_ttc > 0 and n_drac > 0
