@@ -284,10 +284,11 @@ class SimParams:
             "minGapLat); 0: its true width")
     ego_margin_within_lanes: int = _p(
         1, "-", "0/1", "-", 0, 1,
-        doc="1: that margin stops at a lane boundary the ego's true footprint does not cross, so "
-            "SL2015 does not take the ego for the leader/follower of a car in the next lane and "
-            "skip it in its lane-change check (sim/ego_box.py; measured: a car crept in ahead of "
-            "the ego and passed it at 0.29 m); 0: the margin on every side")
+        doc="1: that margin stays out of the sublane beside a boundary between lanes that the "
+            "ego's true footprint does not cross, so SL2015 does not take the ego for the "
+            "leader/follower of a car waiting at the next lane's edge and skip it in that car's "
+            "lane-change check (sim/ego_box.py; measured in the density sweep: such a car crept "
+            "in and passed the ego at 0.29 m); 0: the margin on every side")
 
 
 @dataclass(frozen=True)

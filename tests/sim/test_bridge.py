@@ -165,24 +165,30 @@ def test_obstacles_are_centres_in_math_frame(bridge: SumoBridge) -> None:
     assert (rows["v"].x_m, rows["v"].lane_index, rows["t"].lane_index) == (v.x_m, 1, 0)
 
 
-@pytest.mark.parametrize("y_m, yaw_rad, speed_mps, lane", [(-1.0, 0.03, 25.0, 0),
-                                                           (0.5, -0.05, 40.0, 1)])
+@pytest.mark.parametrize("y_m, yaw_rad, speed_mps, lane, shift_m, width_m",
+                         [(-1.0, 0.03, 25.0, 0, -0.3, 2.4), (0.5, -0.05, 40.0, 1, 0.0, 3.0)])
 def test_pushed_ego_is_where_we_put_it(bridge: SumoBridge, y_m: float, yaw_rad: float,
-                                       speed_mps: float, lane: int) -> None:
-    """SUMO's position = our CG + (a + front overhang) along the heading; its angle is the
-    navigational one; the speed is ours, also above the 33.3 m/s limit, and also where it is not
-    the step's displacement (here 5 m in 0.05 s)."""
+                                       speed_mps: float, lane: int, shift_m: float,
+                                       width_m: float) -> None:
+    """SUMO's position = our CG + (a + front overhang) along the heading, shifted across the road
+    to the centre line of the box SUMO is shown (sim/ego_box.py); its angle is the navigational
+    one; the speed is ours, also above the 33.3 m/s limit, and also where it is not the step's
+    displacement (here 5 m in 0.05 s). At y = -1.0 the front bumper's left side is 0.05 m inside
+    lane 0's left edge, in the edge sublane, so the 0.6 m margin is on the right only: 2.4 m wide,
+    centre line 0.3 m to the right; at y = 0.5 the ego straddles the lanes: 0.6 m on each side."""
     bridge.add_ego("ego", 0, 495.0, speed_mps, driven_by_sumo=False)
     state = EgoState(500.0, y_m, yaw_rad, speed_mps)
     bridge.push_ego(state)
     bridge.step()
     xf, yf = front_bumper(500.0, y_m, yaw_rad, CG_TO_FRONT_M)
-    assert libsumo.vehicle.getPosition("ego") == pytest.approx((xf, yf), abs=1e-6)
+    assert libsumo.vehicle.getPosition("ego") == pytest.approx((xf, yf + shift_m), abs=1e-6)
+    assert libsumo.vehicle.getWidth("ego") == pytest.approx(width_m)
     assert libsumo.vehicle.getAngle("ego") == pytest.approx(nav_angle_deg(yaw_rad), abs=1e-6)
     assert libsumo.vehicle.getSpeed("ego") == pytest.approx(speed_mps)
     assert libsumo.vehicle.getLaneIndex("ego") == lane
     back = _observed(bridge)
-    assert (back.x_m, back.y_m, back.yaw_rad) == pytest.approx((500.0, y_m, yaw_rad), abs=1e-6)
+    assert (back.x_m, back.y_m, back.yaw_rad) == pytest.approx((500.0, y_m + shift_m, yaw_rad),
+                                                               abs=1e-6)
 
 
 def test_sumo_follower_brakes_for_the_pushed_ego_and_never_hits_it(bridge: SumoBridge) -> None:

@@ -1,6 +1,6 @@
 """The lateral box SUMO is shown of our ego (sim/ego_box.py), hand-computed on the bundled road:
-lanes 3.75 m wide, boundaries at -3.75, 0 and 3.75 m, sublanes 0.375 m, the ego 1.8 m wide,
-margin 0.6 m."""
+two lanes 3.75 m wide, the boundary between them at 0 (road edges at -3.75 and 3.75 m), sublanes
+0.375 m, the ego 1.8 m wide, margin 0.6 m."""
 from pathlib import Path
 
 import pytest
@@ -20,12 +20,17 @@ def shown(y_m, within_lanes=True, margin_m=0.6):
 
 
 def test_boundaries_of_the_bundled_road():
-    assert EDGES == pytest.approx((-3.75, 0.0, 3.75))
+    assert EDGES == pytest.approx((0.0,))
 
 
-def test_on_the_lane_centre_the_margin_ends_one_sublane_short_of_each_edge():
-    # [-2.775, -0.975] widened by 0.6: [-3.375, -0.375], the boundary sublanes left free
+def test_on_the_lane_centre_the_margin_ends_one_sublane_short_of_the_boundary():
+    # [-2.775, -0.975] widened by 0.6: [-3.375, -0.375], the boundary's sublane left free
     assert shown(-1.875) == (-3.375, -0.375)
+
+
+def test_road_edges_do_not_stop_the_margin():
+    # true [-3.7, -1.9]: 0.05 m inside the right road edge; no car waits beyond it
+    assert shown(-2.8) == (-4.3, -1.3)
 
 
 def test_a_side_near_an_edge_it_does_not_cross_gets_no_margin_into_the_edge_sublane():

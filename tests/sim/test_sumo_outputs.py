@@ -11,6 +11,8 @@ import sumolib
 
 from sumo_apf.cli import main
 from sumo_apf.params import build_params
+from sumo_apf.sim.ego_box import lane_boundaries_m, lateral_box
+from sumo_apf.snapshot import Road
 
 SCENARIOS = Path(__file__).resolve().parents[2] / "experiments" / "scenarios"
 CG_TO_FRONT_M = build_params().vehicle.cg_to_front_m
@@ -37,8 +39,9 @@ def test_scenario_writes_sumo_outputs_that_sumolib_reads(tmp_path: Path) -> None
     metrics = _rows(out / "metrics.csv")[0]
     trajectory = {round(float(r["time_s"]), 2): r for r in _rows(out / "trajectory.csv")}
     dt = 0.05
-    # fcd: SUMO's front bumper of the ego = our centre of gravity + cg_to_front along the heading;
-    # SUMO stamps a step's state with the time the step began (t), ours with its end (t + dt)
+    # fcd: SUMO's front bumper of the ego = our centre of gravity + cg_to_front along the heading,
+    # across the road on the centre line of the box SUMO is shown (sim/ego_box.py); SUMO stamps a
+    # step's state with the time the step began (t), ours with its end (t + dt)
     steps = list(sumolib.xml.parse(str(out / "fcd.xml"), "timestep"))
     assert len(steps) == len(trajectory) - 1
     for step in steps:
@@ -46,7 +49,9 @@ def test_scenario_writes_sumo_outputs_that_sumolib_reads(tmp_path: Path) -> None
         ours = trajectory[round(float(step.time) + dt, 2)]
         yaw = math.radians(float(ours["yaw_deg"]))
         assert float(ego.x) == pytest.approx(float(ours["x_m"]) + CG_TO_FRONT_M * math.cos(yaw), abs=0.006)
-        assert float(ego.y) == pytest.approx(float(ours["y_m"]) + CG_TO_FRONT_M * math.sin(yaw), abs=0.006)
+        y_front = float(ours["y_m"]) + CG_TO_FRONT_M * math.sin(yaw)
+        shift, _ = lateral_box(y_front, 1.8, 0.6, lane_boundaries_m(Road()), True, 0.375)
+        assert float(ego.y) == pytest.approx(y_front + shift, abs=0.006)
     # collisions: SUMO saw the same crash our footprint test reported
     assert metrics["status"] == "collision"
     crashes = list(sumolib.xml.parse(str(out / "collisions.xml"), "collision"))
