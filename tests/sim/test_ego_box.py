@@ -1,16 +1,22 @@
 """The lateral box SUMO is shown of our ego (sim/ego_box.py), hand-computed on the bundled road:
 two lanes 3.75 m wide, the boundary between them at 0 (road edges at -3.75 and 3.75 m), sublanes
 0.375 m, the ego 1.8 m wide, margin 0.6 m."""
-from pathlib import Path
+import math
 
+import libsumo
+import numpy as np
 import pytest
 
+from sumo_apf.analysis.footprint import distance
+from sumo_apf.params import build_params
+from sumo_apf.sim.bridge import BridgeConfig, SumoBridge, VehicleSpec
 from sumo_apf.sim.ego_box import lane_boundaries_m, lateral_box
+from sumo_apf.sim.sensing import sense
 from sumo_apf.snapshot import Road
+from sumo_apf.vehicle.state import EgoState
 
 EDGES = lane_boundaries_m(Road())
 SUBLANE_M = 0.375
-SCENARIO = Path(__file__).resolve().parents[2] / "experiments" / "scenarios" / "random_overtake.toml"
 
 
 def shown(y_m, within_lanes=True, margin_m=0.6):
@@ -57,21 +63,38 @@ def test_without_a_margin_the_true_box():
 
 
 @pytest.mark.parametrize("within_lanes", [0, 1])
-def test_the_density_sweep_pass_it_was_made_for(within_lanes):
-    """flow 1200 veh/h/lane, seed 11 of the density sweep's scenario (improved APF): the SUMO car
-    pf0.28, stuck behind OB, waits at its lane's left edge, blocked by our ego coming up in lane
-    1. With the margin on every side the ego's box reaches into that edge sublane as its true
-    right side comes within 0.6 m of the boundary; SL2015 then takes the ego for pf0.28's
-    follower, skips it in the lane-change check and pf0.28 creeps into lane 1 as the ego passes
-    (0.29 m). Kept inside the lanes the ego occupies, the margin leaves pf0.28 blocked."""
-    from sumo_apf.io.scenario import load_scenario
-    from sumo_apf.sim.episode import simulate
-
-    scenario = load_scenario(SCENARIO, {"traffic.flow_vph_per_lane": 1200.0,
-                                        "sim.ego_margin_within_lanes": within_lanes})
-    row = simulate(scenario, 11, keep_tables=False).row
-    assert row["collision"] == 0
+def test_a_car_waiting_to_change_lanes_stays_blocked_by_an_ego_coming_up_beside_it(within_lanes):
+    """Real SUMO, the ego's poses scripted (22 m/s): a SUMO car P (27 m/s desired) closes on a
+    slow car in lane 0 and starts a lane change to the left (speed gain) while the ego, behind
+    it in lane 0, moves to lane 1 at 2 m/s, faster, and comes up with its right side 0.3 m from
+    the boundary. With the margin on every side the ego's box reaches into lane 0's edge sublane,
+    which P occupies, so SL2015 takes the ego for P's follower in car following and never checks
+    it: P cuts into lane 1 in front of the ego (contact: the scripted ego does not brake). Kept
+    out of that sublane, the margin leaves P "blocked by left follower" in lane 0, and P is passed
+    at 0.75 m."""
+    params = build_params({"sim.ego_lateral_margin_m": 0.6,
+                           "sim.ego_margin_within_lanes": within_lanes})
+    speed_mps, dt, x, y = 22.0, 0.05, 215.0, -1.875
+    closest, blocked = math.inf, 0
+    with SumoBridge(BridgeConfig.from_params(params, dt, seed=7)) as b:
+        b.add_ego("ego", 0, x, speed_mps, driven_by_sumo=False)
+        b.add_vehicle(VehicleSpec("slow", 0, 300.0, 8.0, "car", constant=True))
+        b.add_vehicle(VehicleSpec("P", 0, 245.0, 27.0, "car", constant=False))
+        for k in range(140):
+            x += speed_mps * dt
+            if k >= 15:
+                y = min(1.2, y + 2.0 * dt)
+            b.push_ego(EgoState(x, y, 0.0, speed_mps))
+            b.step()
+            (p,) = [o for o in sense(b).obstacles if o.id == "P"]
+            blocked += "blocked by left follower" in libsumo.vehicle.getLaneChangeStatePretty("P", 1)[0]
+            centre = x + params.vehicle.centre_ahead_of_cg_m
+            if abs(centre - p.x_m) < 4.5:  # beside: the X extents overlap
+                closest = min(closest, float(distance(
+                    (centre, y, 0.0, 4.5, 1.8),
+                    (np.array([p.x_m]), np.array([p.y_m]), np.array([p.yaw_rad]),
+                     np.array([p.length_m]), np.array([p.width_m])))[0]))
     if within_lanes:
-        assert row["min_lat_gap_m"] >= 0.45
+        assert blocked > 20 and closest == pytest.approx(0.75, abs=0.05)
     else:
-        assert row["min_lat_gap_m"] < 0.45
+        assert blocked == 0 and closest == 0.0
