@@ -190,8 +190,11 @@ class VehicleParams:
     delta_max_deg: float = _p(25.0, "delta_max", "deg", "(17),(40)", 0.0, 60.0, True,
                               doc="max front-wheel angle")
     accel_max_mps2: float = _p(3.0, "-", "m/s^2", "-", 0.0, 10.0, True, doc="max drive acceleration")
-    brake_max_mps2: float = _p(5.47, "a_be", "m/s^2", "(46)", 0.0, 15.0, True,
-                               doc="max braking deceleration (Table 1's a_be)")
+    brake_max_mps2: float = _p(7.59, "-", "m/s^2", "-", 0.0, 15.0, True,
+                               doc="the brakes' limit (0.774 g, UN R157's careful driver in the same "
+                                   "car, so 'preventable' compares drivers, not brakes); reached only "
+                                   "by the emergency brake, whose test still assumes Table 1's a_be. "
+                                   "5.47 (a_be): the paper's car")
     drive_lag_s: float = _p(0.3, "tau", "s", "-", 0.0, 5.0, True,
                             doc="first-order lag of the longitudinal response (stands in for "
                                 "CarSim's pedal solver)")
@@ -340,6 +343,20 @@ class CarefulParams:
 
 
 @dataclass(frozen=True)
+class CurveParams:
+    """The speed the road's curves allow (beyond the paper, whose road is straight): the desired
+    speed is capped where a_y = v^2 kappa of the curves ahead would exceed a comfort bound
+    (planner/curve_speed.py)."""
+    ay_comfort_mps2: float = _p(2.0, "a_y,c", "m/s^2", "-", 0.0, 10.0,
+                                doc="largest lateral acceleration v^2 kappa the target speed allows "
+                                    "on a curve (2 m/s^2: the curve capability ISO 15622 asks of "
+                                    "ACC systems); 0: no curve speed limit")
+    decel_mps2: float = _p(1.0, "-", "m/s^2", "-", 0.0, 10.0, True,
+                           doc="deceleration with which the cap looks ahead: a curve's speed is "
+                               "reached by its start, v^2 <= v_c^2 + 2 b d; chosen (comfortable)")
+
+
+@dataclass(frozen=True)
 class Params:
     """All parameter groups; the group names are the first part of a dotted key."""
     safety: SafetyParams = field(default_factory=SafetyParams)
@@ -352,6 +369,7 @@ class Params:
     metrics: MetricsParams = field(default_factory=MetricsParams)
     sim: SimParams = field(default_factory=SimParams)
     careful: CarefulParams = field(default_factory=CarefulParams)
+    curve: CurveParams = field(default_factory=CurveParams)
 
 
 GROUPS: tuple[str, ...] = tuple(f.name for f in dataclasses.fields(Params))

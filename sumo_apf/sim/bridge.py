@@ -34,11 +34,11 @@ import traci
 from libsumo import constants as tc
 
 from sumo_apf.params import Params
+from sumo_apf.road_frame import RoadFrame
 from sumo_apf.sim.ego_box import lane_boundaries_m, lateral_box
 from sumo_apf.sim.frames import front_bumper, nav_angle_deg
-from sumo_apf.sim.network import NET_FILE, VTYPES_FILE, load_network
+from sumo_apf.sim.network import NET_FILE, VTYPES_FILE, Network, RoadError, load_network
 from sumo_apf.sim.sumo_paths import binary
-from sumo_apf.snapshot import Road
 from sumo_apf.vehicle.state import EgoState
 
 _SUMO_ERRORS = (libsumo.TraCIException, libsumo.FatalTraCIError,
@@ -93,7 +93,7 @@ class BridgeConfig:
     route_files: tuple[Path, ...] = ()  # extra route files, loaded after the packaged vtypes
     begin_s: float = 0.0
     outputs: SumoOutputs | None = None
-    edge_id: str = "road"
+    route: tuple[str, ...] | None = None  # the road's edges (None: the network's one chain)
     gui_args: tuple[str, ...] = ()  # sumo-gui's own options (sim/gui_view.py: window, settings)
 
     @classmethod
@@ -121,7 +121,8 @@ class TypeInfo(NamedTuple):
 
 @dataclass(frozen=True)
 class VehicleSpec:
-    """A vehicle to place now, on ``lane`` with its centre at ``x_centre_m``. ``constant``: holds
+    """A vehicle to place now, on ``lane`` with its centre at ``x_centre_m`` along the route.
+    ``constant``: holds
     speed and lane exactly (speedMode 0, laneChangeMode 0); else an ordinary SUMO driver (Krauss,
     SL2015) whose desired speed is ``speed_mps``. Sizes, deceleration and mass: the vType's where
     None."""
@@ -192,8 +193,9 @@ class SumoBridge:
         self._lengths: dict[str, float] = {}  # scripted actors' lengths, read once
         self._ego_margin_m = 0.0  # sim.ego_lateral_margin_m for our ego, 0 for a SUMO-driven one
         self._shown_width_m: float | None = None  # the ego's width in SUMO now (sim/ego_box.py)
-        self._road = Road()  # the network's, once started
-        self.route_id = "r_" + config.edge_id
+        self.route_id = "r_road"
+        self.network: Network | None = None  # the road model, read at start
+        self.frame: RoadFrame | None = None  # its road frame (sensing converts into it)
         self.n_lanes = 0
         self.road_length_m = 0.0
         self.lane_speed_mps: list[float] = []  # each lane's speed limit
@@ -211,13 +213,11 @@ class SumoBridge:
         if self._api is not None:
             raise SumoError("SUMO bridge already started")
         try:
-            net = load_network(Path(self.config.net_file))
-        except ValueError as e:
+            net = load_network(Path(self.config.net_file), self.config.route)
+        except RoadError as e:
             raise SumoError(str(e)) from e
-        if net.edge_id != self.config.edge_id:
-            raise SumoError(f"network {self.config.net_file} has no edge {self.config.edge_id!r}")
+        self.network, self.frame = net, RoadFrame(net.line, net.road)
         self.n_lanes, self.road_length_m = net.road.n_lanes, net.length_m
-        self._road = net.road
         self.lane_speed_mps = list(net.lane_speeds_mps)
         cmd = sumo_command(self.config)
         if self.config.gui:
@@ -240,7 +240,7 @@ class SumoBridge:
             SumoBridge._libsumo_open = True
             self._api = libsumo
         try:
-            self._api.route.add(self.route_id, [self.config.edge_id])
+            self._api.route.add(self.route_id, list(net.route))
         except _SUMO_ERRORS as e:
             self.close()
             raise SumoError(f"network {self.config.net_file}: {_one_line(e)}") from e
@@ -298,7 +298,7 @@ class SumoBridge:
         cfg = self.config
         self._ego_margin_m = 0.0 if driven_by_sumo else cfg.ego_lateral_margin_m
         # placed on the lane's centre (insert checks the lane)
-        _, width = self._shown_lateral_box(self._road.lane_centre_m(lane))
+        _, width = self._shown_lateral_box(self._road_frame().road.lane_centre_m(lane))
         self.insert(veh_id, "ego", lane, x_centre_m + cfg.ego_cg_to_front_m, speed_mps,
                     cfg.ego_length_m, width)
         try:
@@ -317,13 +317,19 @@ class SumoBridge:
     def _shown_lateral_box(self, y_m: float) -> tuple[float, float]:
         """(centre offset, width) of the box SUMO is shown of our ego with its centre at ``y_m``."""
         cfg = self.config
-        return lateral_box(y_m, cfg.ego_width_m, self._ego_margin_m, lane_boundaries_m(self._road),
-                           cfg.ego_margin_within_lanes, cfg.lateral_resolution_m)
+        return lateral_box(y_m, cfg.ego_width_m, self._ego_margin_m,
+                           lane_boundaries_m(self._road_frame().road), cfg.ego_margin_within_lanes,
+                           cfg.lateral_resolution_m)
+
+    def _road_frame(self) -> RoadFrame:
+        if self.frame is None:
+            raise SumoError("SUMO bridge is not started")
+        return self.frame
 
     def insert(self, veh_id: str, vtype: str, lane: int, front_m: float, speed_mps: float,
                length_m: float | None = None, width_m: float | None = None) -> None:
-        """add + moveTo: in the network now, front bumper at ``front_m``, at ``speed_mps``
-        (no insertion checks; sizes: the vType's where None)."""
+        """add + moveTo: in the network now, front bumper at ``front_m`` along the route (on the
+        lane's centre), at ``speed_mps`` (no insertion checks; sizes: the vType's where None)."""
         api = self._require()
         if not (isinstance(lane, int) and 0 <= lane < self.n_lanes):
             raise SumoError(f"vehicle {veh_id!r}: lane {lane!r} not on the road "
@@ -333,14 +339,17 @@ class SumoBridge:
             raise SumoError(f"vehicle {veh_id!r}: front bumper at {front_m:.2f} m, length "
                             f"{length:.2f} m, speed {speed_mps} m/s is not on the "
                             f"{self.road_length_m:.0f} m road")
+        net = self._network()
+        lane_id, pos = net.lane_position(front_m, lane)
+        depart_pos = pos if lane_id in net.edges[0].lane_ids else 0.0  # on the route's first edge
         try:
             api.vehicle.add(veh_id, self.route_id, vtype, depart="now", departLane=str(lane),
-                            departPos=repr(front_m), departSpeed="0")
+                            departPos=repr(depart_pos), departSpeed="0")
             if length_m is not None:
                 api.vehicle.setLength(veh_id, length_m)
             if width_m is not None:
                 api.vehicle.setWidth(veh_id, width_m)
-            api.vehicle.moveTo(veh_id, f"{self.config.edge_id}_{lane}", front_m)
+            api.vehicle.moveTo(veh_id, lane_id, pos)
             api.vehicle.setPreviousSpeed(veh_id, speed_mps)
         except _SUMO_ERRORS as e:
             raise SumoError(f"vehicle {veh_id!r} rejected: {_one_line(e)}") from e
@@ -432,14 +441,18 @@ class SumoBridge:
         api = self._require()
         xf, yf = front_bumper(state.x_m, state.y_m, state.yaw_rad, self.config.ego_cg_to_front_m)
         # SUMO's lateral position is that of the pushed front bumper; the shown box's centre
-        # line is it shifted across the road (sim/ego_box.py)
-        offset, width = self._shown_lateral_box(yf)
+        # line is it shifted across the road (sim/ego_box.py), in the road frame
+        frame = self._road_frame()
+        x_road, y_road, _ = frame.points(xf, yf, state.yaw_rad)
+        offset, width = self._shown_lateral_box(float(y_road))
+        if offset:
+            xs, ys, _ = frame.to_network(x_road, y_road + offset)
+            xf, yf = float(xs), float(ys)
         try:
             if self._shown_width_m is None or abs(width - self._shown_width_m) > 1e-4:
                 api.vehicle.setWidth(self._ego_id, width)
                 self._shown_width_m = width
-            api.vehicle.moveToXY(self._ego_id, "", -1, xf, yf + offset,
-                                 nav_angle_deg(state.yaw_rad), 2)
+            api.vehicle.moveToXY(self._ego_id, "", -1, xf, yf, nav_angle_deg(state.yaw_rad), 2)
         except _SUMO_ERRORS as e:
             raise SumoError(f"cannot move the ego {self._ego_id!r}: {_one_line(e)}") from e
         self._pushed = (state.speed_mps, state.ax_mps2)
@@ -565,6 +578,11 @@ class SumoBridge:
     def actor_present(self, veh_id: str) -> bool:
         """True while ``veh_id`` is in the network."""
         return veh_id in self._require().vehicle.getIDList()
+
+    def _network(self) -> Network:
+        if self.network is None:
+            raise SumoError("SUMO bridge is not started")
+        return self.network
 
     def _require(self) -> Any:
         if self._api is None:
