@@ -98,3 +98,27 @@ def test_a_car_waiting_to_change_lanes_stays_blocked_by_an_ego_coming_up_beside_
         assert blocked > 20 and closest == pytest.approx(0.75, abs=0.05)
     else:
         assert blocked == 0 and closest == 0.0
+
+
+def test_on_a_bend_the_shown_box_moves_across_the_road():
+    """curved_two_lane (3.5 m lanes), the ego in lane 0 in the left bend (s = 700 m, 0.75 rad
+    into it) with its front bumper's left side 0.1 m right of the lane boundary: the margin is on
+    its right only, so SUMO holds it 2.4 m wide with its centre line 0.3 m right of the true one,
+    across the road: 0.45 m left of lane 0's centre (1.75 - 0.1 - 0.9 - 0.3)."""
+    from sumo_apf.data import data_file
+
+    params = build_params()
+    config = BridgeConfig.from_params(params, 0.05, seed=7,
+                                      net_file=data_file("curved_two_lane.net.xml"))
+    with SumoBridge(config) as b:
+        b.add_ego("ego", 0, 690.0, 20.0, driven_by_sumo=False)
+        frame = b.frame
+        road = frame.road
+        y_front = road.lane_centre_m(0) + 0.5 * road.lane_width_m - 0.1 - 0.9
+        s_cg = 700.0 - params.vehicle.cg_to_front_m
+        x, y, yaw = frame.to_network(s_cg, y_front, 0.0)
+        b.push_ego(EgoState(float(x), float(y), float(yaw), 20.0))
+        b.step()
+        assert libsumo.vehicle.getWidth("ego") == pytest.approx(2.4, abs=1e-3)
+        assert libsumo.vehicle.getLaneIndex("ego") == 0
+        assert libsumo.vehicle.getLateralLanePosition("ego") == pytest.approx(0.45, abs=0.01)
