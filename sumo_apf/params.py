@@ -290,6 +290,13 @@ class SimParams:
         doc="our ego is this much wider on each side in SUMO, so SL2015's drivers, which keep "
             "clear only of the sublanes a vehicle occupies, pass it no closer (SL2015's default "
             "minGapLat); 0: its true width")
+    ego_margin_within_lanes: int = _p(
+        1, "-", "0/1", "-", 0, 1,
+        doc="1: that margin stays out of the sublane beside a boundary between lanes that the "
+            "ego's true footprint does not cross, so SL2015 does not take the ego for the "
+            "leader/follower of a car waiting at the next lane's edge and skip it in that car's "
+            "lane-change check (sim/ego_box.py; measured in the density sweep: such a car crept "
+            "in and passed the ego at 0.29 m); 0: the margin on every side")
 
 
 @dataclass(frozen=True)
