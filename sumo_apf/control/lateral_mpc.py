@@ -47,6 +47,7 @@ import numpy as np
 import osqp
 import scipy.sparse as sp
 
+from sumo_apf.angles import wrap_angle
 from sumo_apf.params import G_MPS2, Params, VehicleParams
 from sumo_apf.planner.plan import Plan
 from sumo_apf.vehicle.dynamics import lateral_coefficients
@@ -251,7 +252,7 @@ class LateralMpc:
         free, _ = self._predict(ego)                              # g is read via g_ext's maps
         phi0 = ego.yaw_rad
         d_yaw = np.asarray(plan.yaw_rad[1:], dtype=float) - phi0    # eq (39) y_ref, k = 1..N_p
-        self._err[:, 0] = free[:, 0] - phi0 - np.arctan2(np.sin(d_yaw), np.cos(d_yaw))
+        self._err[:, 0] = free[:, 0] - phi0 - wrap_angle(d_yaw)
         self._err[:, 1] = free[:, 3] - plan.y_m[1:]
         th_y = self._g_ext.ravel()[self._theta_y_idx]                # (2 N_p, N_c)
         wth = th_y * self._w_y[:, None]

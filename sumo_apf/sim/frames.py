@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import math
 
+from sumo_apf.angles import wrap_angle
+
 
 def nav_angle_deg(yaw_rad: float) -> float:
     """SUMO's navigational angle of a mathematical yaw, in [0, 360)."""
@@ -13,8 +15,7 @@ def nav_angle_deg(yaw_rad: float) -> float:
 
 def yaw_rad(nav_angle: float) -> float:
     """Mathematical yaw in (-pi, pi] of a SUMO navigational angle (deg)."""
-    a = math.radians(90.0 - nav_angle)
-    return math.atan2(math.sin(a), math.cos(a))
+    return wrap_angle(math.radians(90.0 - nav_angle))
 
 
 def front_bumper(x_m: float, y_m: float, yaw: float, cg_to_front_m: float) -> tuple[float, float]:
