@@ -23,7 +23,6 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
-from scipy.spatial import cKDTree
 
 #: kappa(s) is the heading's slope averaged over this length: a polyline's heading is piecewise
 #: constant, so its raw slope is a sequence of spikes at the vertices.
@@ -63,6 +62,8 @@ class ReferenceLine:
             seg = np.repeat(np.arange(len(lengths)), per_seg)
             frac = np.concatenate([np.linspace(0.0, 1.0, k) for k in per_seg])
             samples = pts[:-1][seg] + frac[:, None] * steps[seg]
+            from scipy.spatial import cKDTree  # imported here: ~0.3 s, only long lines need it
+
             object.__setattr__(self, "_index", (cKDTree(samples), seg))
 
     @property

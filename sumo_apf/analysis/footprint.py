@@ -23,6 +23,7 @@ that resolution.
 """
 from __future__ import annotations
 
+import functools
 import math
 from typing import NamedTuple
 
@@ -75,6 +76,20 @@ def corners(x_m, y_m, yaw_rad, length_m, width_m) -> np.ndarray:
 
 def half_extents(yaw_rad, length_m, width_m) -> tuple[np.ndarray, np.ndarray]:
     """Half sizes (along X, along Y) of the axis-aligned box that bounds each oriented rectangle."""
+    if type(yaw_rad) is float and type(length_m) is float and type(width_m) is float:
+        return _one_half_extents(yaw_rad, length_m, width_m)
+    return _half_extents(yaw_rad, length_m, width_m)
+
+
+@functools.lru_cache(maxsize=16)
+def _one_half_extents(yaw_rad: float, length_m: float, width_m: float) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`half_extents` of one rectangle given by floats (the ego's, asked for several times a
+    step), remembered: the same numbers as the arrays' form."""
+    return _half_extents(yaw_rad, length_m, width_m)
+
+
+def _half_extents(yaw_rad, length_m, width_m) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`half_extents`, computed."""
     c = np.abs(np.cos(yaw_rad))
     s = np.abs(np.sin(yaw_rad))
     hl = 0.5 * np.asarray(length_m, dtype=float)

@@ -248,7 +248,7 @@ class ImprovedApfPlanner:
         att_x, att_y = attraction.attraction(ego.x_m, ego.y_m, goal_x, goal_y, gain)
         road_y = field.road_force_y(ego.y_m)
         rep_x, rep_y = float(now.fx_n.sum()), float(now.fy_n.sum())
-        inside = np.flatnonzero(now.in_range[0])
+        inside = np.flatnonzero(now.d_m[0] < now.r_m[0])                 # now.in_range[0]
         threat = int(inside[np.argmin(now.d_m[0, inside])]) if inside.size else None
         focus = leader if state.following else threat  # the vehicle followed, else the nearest threat
         nan = math.nan

@@ -61,10 +61,10 @@ def min_turning_radius_m(v_rel_mps, vehicle: VehicleParams):
     return TurningRadius.of(vehicle).radius_m(v_rel_mps)
 
 
-def relative_angle_rad(dx_m, dy_m, rvx_mps, rvy_mps):
+def relative_angle_rad(dx_m, dy_m, rvx_mps, rvy_mps, v_rel_mps=None):
     """beta in [0, pi] between relative velocity (rvx, rvy) and relative position (dx, dy);
-    from +X where the relative velocity is zero."""
-    moving = np.hypot(rvx_mps, rvy_mps) > 0.0
+    from +X where the relative velocity is zero. ``v_rel_mps``: |(rvx, rvy)| if already known."""
+    moving = (np.hypot(rvx_mps, rvy_mps) if v_rel_mps is None else v_rel_mps) > 0.0
     ux = np.where(moving, rvx_mps, 1.0)
     uy = np.where(moving, rvy_mps, 0.0)
     return np.abs(np.arctan2(ux * dy_m - uy * dx_m, ux * dx_m + uy * dy_m))

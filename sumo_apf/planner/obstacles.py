@@ -18,7 +18,7 @@ from sumo_apf.snapshot import Obstacle, Road, Snapshot
 class ObstacleArrays:
     """Column arrays (shape (n,)) of the obstacles' centre, velocity, heading, size and mass, and the
     half sizes (along X, along Y) of their footprints' bounding boxes (one snapshot's: the
-    neighbours asked for are remembered)."""
+    neighbours and bumper gaps asked for are remembered)."""
     x_m: np.ndarray
     y_m: np.ndarray
     vx_mps: np.ndarray
@@ -30,6 +30,7 @@ class ObstacleArrays:
     half_x_m: np.ndarray
     half_y_m: np.ndarray
     _neighbours: dict = field(default_factory=dict, init=False, repr=False, compare=False)
+    _gaps: dict = field(default_factory=dict, init=False, repr=False, compare=False)
 
     @classmethod
     def of(cls, obstacles: tuple[Obstacle, ...]) -> ObstacleArrays:
@@ -93,9 +94,13 @@ def touched_ahead(obs: ObstacleArrays, x_m: np.ndarray, y_m: np.ndarray, yaw_rad
 def bumper_gaps_m(obs: ObstacleArrays, ego_x_m: float, ego_yaw_rad: float, ego_length_m: float,
                   ego_width_m: float) -> np.ndarray:
     """Longitudinal gaps (bounding boxes, along X) from the ego's footprint centred at ``ego_x_m``
-    to each obstacle's, shape (n,); negative where they overlap along X."""
-    ehx, _ = half_extents(ego_yaw_rad, ego_length_m, ego_width_m)
-    return obs.x_m - obs.half_x_m - (ego_x_m + ehx)
+    to each obstacle's, shape (n,); negative where they overlap along X. Remembered per ego pose
+    and size (a planner step asks for the same gaps several times): do not modify the result."""
+    key = (ego_x_m, ego_yaw_rad, ego_length_m, ego_width_m)
+    if key not in obs._gaps:
+        ehx, _ = half_extents(ego_yaw_rad, ego_length_m, ego_width_m)
+        obs._gaps[key] = obs.x_m - obs.half_x_m - (ego_x_m + ehx)
+    return obs._gaps[key]
 
 
 def lateral_overlap(obs: ObstacleArrays, ego_y_m: float, ego_yaw_rad: float, ego_length_m: float,

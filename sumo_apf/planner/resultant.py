@@ -68,10 +68,10 @@ class ObstacleModel:
                                      np.where(ahead, sp.a_be_mps2, sp.a_br_mps2),
                                      np.where(ahead, sp.a_ob_mps2, sp.a_be_mps2), sp.t_t_s)      # eq (8)
         rho0 = self.turning.radius_m(v)                                                         # eq (17)
-        beta = influence.relative_angle_rad(dx, dy, rvx, rvy)
+        beta = influence.relative_angle_rad(dx, dy, rvx, rvy, v)
         r = influence.influence_range_m(d, beta, s_brake, s_steer_m, rho0, apf)                 # eq (22)
         threat = repulsion.threat_level(d, r, v, o.mass_kg, o.width_m, apf)                     # eq (23)
-        fx, fy = repulsion.repulsive_force(dx, dy, rvx, rvy, r, threat, apf)                    # eq (28)
+        fx, fy = repulsion.repulsive_force(dx, dy, rvx, rvy, r, threat, apf, d)                 # eq (28)
         return ObstacleTerms(d, v, s_brake, r, threat, fx, fy)
 
 

@@ -105,12 +105,13 @@ def stiffest_rate_1ps(vehicle: VehicleParams) -> float:
 
 def _rk4(x: State, u: tuple[float, float], h: float, vehicle: VehicleParams) -> State:
     """One classical Runge-Kutta step of length h."""
+    half, sixth = 0.5 * h, h / 6.0
     k1 = derivatives(x, u, vehicle)
-    k2 = derivatives(cast(State, tuple(xi + 0.5 * h * ki for xi, ki in zip(x, k1))), u, vehicle)
-    k3 = derivatives(cast(State, tuple(xi + 0.5 * h * ki for xi, ki in zip(x, k2))), u, vehicle)
-    k4 = derivatives(cast(State, tuple(xi + h * ki for xi, ki in zip(x, k3))), u, vehicle)
-    return cast(State, tuple(xi + h / 6.0 * (a + 2.0 * b + 2.0 * c + d)
-                             for xi, a, b, c, d in zip(x, k1, k2, k3, k4)))
+    k2 = derivatives(cast(State, tuple([xi + half * ki for xi, ki in zip(x, k1)])), u, vehicle)
+    k3 = derivatives(cast(State, tuple([xi + half * ki for xi, ki in zip(x, k2)])), u, vehicle)
+    k4 = derivatives(cast(State, tuple([xi + h * ki for xi, ki in zip(x, k3)])), u, vehicle)
+    return cast(State, tuple([xi + sixth * (a + 2.0 * b + 2.0 * c + d)
+                              for xi, a, b, c, d in zip(x, k1, k2, k3, k4)]))
 
 
 class BicycleModel:
