@@ -80,6 +80,10 @@ class ReferenceLine:
         """(s, d) of points (arrays of any equal shape)."""
         x = np.asarray(x_m, dtype=float)
         y = np.asarray(y_m, dtype=float)
+        if self.straight:                                       # one segment: the same numbers,
+            (ax, ay), (ux, uy) = self.points[0], self.seg_dir[0]  # fewer array operations
+            dx, dy = x - ax, y - ay
+            return self.s_vertex[0] + (dx * ux + dy * uy), dy * ux - dx * uy
         px, py = x.reshape(-1, 1), y.reshape(-1, 1)
         segs = self._candidates(px[:, 0], py[:, 0])
         ax, ay = self.points[segs, 0], self.points[segs, 1]

@@ -150,10 +150,13 @@ def _scenario_args(scenario_file: Path, out: Path, overrides: dict[str, object])
 
 
 def _clean_env() -> dict[str, str]:
-    """This process's environment without the BLAS thread settings (the command sets its own)."""
+    """This process's environment without the BLAS thread settings (the command sets its own)
+    and without ``PYTHONDONTWRITEBYTECODE``: a new process loads our modules from Python's
+    bytecode cache, as after ``pip install`` (compiling them from source costs ~0.3 s more)."""
     from sumo_apf.threads import ONE_THREAD_ENV
 
-    return {k: v for k, v in os.environ.items() if k not in ONE_THREAD_ENV}
+    drop = (*ONE_THREAD_ENV, "PYTHONDONTWRITEBYTECODE")
+    return {k: v for k, v in os.environ.items() if k not in drop}
 
 
 def startup_rows(size: BenchSize) -> list[tuple]:
@@ -162,11 +165,12 @@ def startup_rows(size: BenchSize) -> list[tuple]:
     times = []
     with tempfile.TemporaryDirectory() as tmp:
         args = _scenario_args(BENCH_SCENARIO, Path(tmp) / "out", {})
-        for _ in range(size.process_repeats):
+        for k in range(size.process_repeats + 1):           # the first one warms the caches
             t0 = time.time()
             out = subprocess.run([sys.executable, "-c", _FIRST_STEP_PROBE, *args], check=True,
                                  capture_output=True, text=True, env=_clean_env())
-            times.append(float(out.stdout.strip().splitlines()[-1]) - t0)
+            if k > 0:
+                times.append(float(out.stdout.strip().splitlines()[-1]) - t0)
     return [("startup_s", statistics.median(times), "s",
              f"median of {len(times)} new processes, sumo-apf scenario to SUMO's first step")]
 
