@@ -31,6 +31,15 @@ def test_half_extents_of_a_rotated_box():
     np.testing.assert_allclose(hy, [2.0, 3.0 / SQRT2])
 
 
+def test_half_extents_of_one_box_are_the_arrays_numbers():
+    # the floats' form is remembered per (yaw, length, width): each call its own box's numbers
+    yaws = [0.0, 0.3, -1.2, 0.3, math.pi / 2]
+    hx, hy = half_extents(np.array(yaws), 4.5, 1.8)
+    for k, yaw in enumerate(yaws):
+        np.testing.assert_allclose(half_extents(yaw, 4.5, 1.8), (hx[k], hy[k]), rtol=1e-15, atol=0.0)
+    np.testing.assert_allclose(half_extents(math.pi / 2, 4.0, 2.0), (1.0, 2.0), atol=1e-15)
+
+
 def test_axis_aligned_distances_and_overlaps():
     ego = Rect(0.0, 0.0, 0.0, 4.5, 1.8)
     others = _rects(

@@ -32,6 +32,19 @@ def test_straight_line_is_a_shifted_frame():
     assert line.straight and line.curvature(50.0) == 0.0
 
 
+def test_straight_line_shortcut_agrees_with_the_segment_search():
+    # one segment takes the shortcut; the same line through collinear vertices takes the search
+    one = ReferenceLine(np.array([[0.0, 0.0], [300.0, 40.0]]))
+    split = ReferenceLine(np.array([[0.0, 0.0], [75.0, 10.0], [150.0, 20.0], [300.0, 40.0]]))
+    assert one.straight and not split.straight
+    x, y = np.array([-20.0, 0.0, 80.0, 151.0, 320.0]), np.array([3.0, 0.0, -4.0, 25.0, 40.0])
+    for a, b in zip(one.frenet(x, y), split.frenet(x, y)):
+        np.testing.assert_allclose(a, b, rtol=0.0, atol=1e-9)
+    s, d = one.frenet(30.0, 4.0)
+    assert np.shape(s) == () and float(s) == pytest.approx(30.0 * 300.0 / math.hypot(300.0, 40.0)
+                                                          + 4.0 * 40.0 / math.hypot(300.0, 40.0))
+
+
 def test_arc_coordinates_and_inverse():
     line = arc()
     theta = 0.4  # a point at angle theta along the arc, d to the left (towards the centre)
