@@ -190,11 +190,10 @@ class VehicleParams:
     delta_max_deg: float = _p(25.0, "delta_max", "deg", "(17),(40)", 0.0, 60.0, True,
                               doc="max front-wheel angle")
     accel_max_mps2: float = _p(3.0, "-", "m/s^2", "-", 0.0, 10.0, True, doc="max drive acceleration")
-    brake_max_mps2: float = _p(7.59, "-", "m/s^2", "-", 0.0, 15.0, True,
-                               doc="the brakes' limit (0.774 g, UN R157's careful driver in the same "
-                                   "car, so 'preventable' compares drivers, not brakes); reached only "
-                                   "by the emergency brake, whose test still assumes Table 1's a_be. "
-                                   "5.47 (a_be): the paper's car")
+    brake_max_mps2: float = _p(5.47, "a_be", "m/s^2", "(46)", 0.0, 15.0, True,
+                               doc="the brakes' limit, Table 1's a_be (0.56 g); reached only by the "
+                                   "emergency brake, whose test assumes a_be whatever this is. 7.59 "
+                                   "(0.774 g): UN R157's careful driver's brakes, like for like")
     drive_lag_s: float = _p(0.3, "tau", "s", "-", 0.0, 5.0, True,
                             doc="first-order lag of the longitudinal response (stands in for "
                                 "CarSim's pedal solver)")
@@ -291,6 +290,13 @@ class SimParams:
         doc="our ego is this much wider on each side in SUMO, so SL2015's drivers, which keep "
             "clear only of the sublanes a vehicle occupies, pass it no closer (SL2015's default "
             "minGapLat); 0: its true width")
+    ego_margin_within_lanes: int = _p(
+        1, "-", "0/1", "-", 0, 1,
+        doc="1: that margin stays out of the sublane beside a boundary between lanes that the "
+            "ego's true footprint does not cross, so SL2015 does not take the ego for the "
+            "leader/follower of a car waiting at the next lane's edge and skip it in that car's "
+            "lane-change check (sim/ego_box.py; measured in the density sweep: such a car crept "
+            "in and passed the ego at 0.29 m); 0: the margin on every side")
 
 
 @dataclass(frozen=True)

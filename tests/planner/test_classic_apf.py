@@ -49,9 +49,9 @@ def test_eq12_hand_value_and_zero_beyond_rho0():
 
 @pytest.mark.parametrize("acc", [0, 1])
 def test_scenario2_classic_apf_stalls_at_the_local_minimum_and_never_overtakes(acc):
-    p = build_params({"speed.acc_enabled": acc} if acc else {"speed.acc_enabled": 0, "vehicle.brake_max_mps2": 5.47})
+    p = build_params({"speed.acc_enabled": acc})
     trace = run(ClassicApfPlanner(p, DT_S), p, SCENARIO_2, 12.0)
-    # the field alone (acc 0, the paper's car): the repulsion of OB cancels the attraction, the target speed drops
+    # the field alone (acc 0): the repulsion of OB cancels the attraction, the target speed drops
     # towards 0 (OB moving on, the gap reopens and it follows OB closely); with the longitudinal
     # layers it follows OB at about OB's speed. Either way it never gets past
     if acc:
@@ -70,4 +70,4 @@ def test_plan_contract_and_full_speed_on_a_free_road():
     assert plan.x_m.shape == plan.y_m.shape == plan.yaw_rad.shape == (P.mpc.n_p + 1,)
     assert plan.mode == LK and plan.target_lane == 0 and plan.target_speed_mps == 20.0
     assert plan.y_m == pytest.approx(np.full(P.mpc.n_p + 1, LANE0_Y_M))
-    assert all(isinstance(v, float) for v in plan.debug.values())
+    assert plan.debug.focus is None and plan.debug.speed_scale == 1.0
