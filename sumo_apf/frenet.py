@@ -23,7 +23,6 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
-from scipy.spatial import cKDTree
 
 #: kappa(s) is the heading's slope averaged over this length: a polyline's heading is piecewise
 #: constant, so its raw slope is a sequence of spikes at the vertices.
@@ -63,6 +62,8 @@ class ReferenceLine:
             seg = np.repeat(np.arange(len(lengths)), per_seg)
             frac = np.concatenate([np.linspace(0.0, 1.0, k) for k in per_seg])
             samples = pts[:-1][seg] + frac[:, None] * steps[seg]
+            from scipy.spatial import cKDTree  # imported here: ~0.3 s, only long lines need it
+
             object.__setattr__(self, "_index", (cKDTree(samples), seg))
 
     @property
@@ -79,6 +80,10 @@ class ReferenceLine:
         """(s, d) of points (arrays of any equal shape)."""
         x = np.asarray(x_m, dtype=float)
         y = np.asarray(y_m, dtype=float)
+        if self.straight:                                       # one segment: the same numbers,
+            (ax, ay), (ux, uy) = self.points[0], self.seg_dir[0]  # fewer array operations
+            dx, dy = x - ax, y - ay
+            return self.s_vertex[0] + (dx * ux + dy * uy), dy * ux - dx * uy
         px, py = x.reshape(-1, 1), y.reshape(-1, 1)
         segs = self._candidates(px[:, 0], py[:, 0])
         ax, ay = self.points[segs, 0], self.points[segs, 1]
