@@ -29,7 +29,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Protocol
+from typing import NamedTuple, Protocol
 
 import numpy as np
 
@@ -105,13 +105,36 @@ def _stopping_speed(room_m: float, dv_mps: float, stop_steps: float) -> float:
     return dv_mps * math.floor(math.sqrt(0.25 + stop_steps * room_m) - 0.5) if room_m > 0.0 else 0.0
 
 
-def _integrate(field: Field, x0: float, y0: float, vy0: float, speeds: list[float], dt_s: float,
-               bounds: tuple[float, float, float, float], fx_obs: list[float], fy_obs: list[float],
-               coupling: list[float], fx_share: float, goal_y_m: float
+class _RollOutSetup(NamedTuple):
+    """What every pass of one roll-out shares: the start (X, Y, Y_dot), the points' speeds, the
+    period, the drivable band, the heading bound (its sine), the lateral speed change per step,
+    the share of the obstacles' F_x and the lane-change floor's target lane centre (nan: none)."""
+    x0: float
+    y0: float
+    vy0: float
+    speeds: list[float]
+    dt_s: float
+    y_lo: float
+    y_hi: float
+    sin_max: float
+    dvy_max: float
+    fx_share: float
+    goal_y_m: float
+
+
+class _ObstacleForces(NamedTuple):
+    """The obstacles' forces at the points of the previous pass (held fixed in the next) and the
+    coupling of the local field to them."""
+    fx: list[float]
+    fy: list[float]
+    coupling: list[float]
+
+
+def _integrate(field: Field, setup: _RollOutSetup, forces: _ObstacleForces
                ) -> tuple[list[float], list[float], list[float], list[float]]:
-    """One roll-out pass with fixed obstacle forces; returns x, y, vx, vy at points 0..n.
-    ``goal_y_m``: the lane-change floor's target lane centre (nan: no floor)."""
-    y_lo, y_hi, sin_max, dvy_max = bounds
+    """One roll-out pass with fixed obstacle forces; returns x, y, vx, vy at points 0..n."""
+    x0, y0, vy0, speeds, dt_s, y_lo, y_hi, sin_max, dvy_max, fx_share, goal_y_m = setup
+    fx_obs, fy_obs, coupling = forces
     floor = goal_y_m == goal_y_m
     stop_steps = 2.0 / (dvy_max * dt_s) if dvy_max > 0.0 else math.inf  # 2 / (a dt^2)
     local_force = field.local_force
@@ -160,21 +183,19 @@ def roll_out(field: Field, ego: EgoState, speeds_mps: np.ndarray, dt_s: float,
     0..n for the n + 1 speeds, ``band_m`` the drivable band of :func:`drivable_band_m`;
     ``lane_change_to_y_m`` the target lane's centre of a lane change (the floor of
     ``limits.lateral_floor``; nan: none)."""
-    start = (ego.x_m, ego.y_m, ego.earth_velocity[1])
     n = speeds_mps.shape[0] - 1
     t = np.arange(n + 1) * dt_s
-    bounds = (band_m[0], band_m[1], math.sin(limits.heading_max_rad), limits.ay_max_mps2 * dt_s)
-    speeds = speeds_mps.tolist()
+    setup = _RollOutSetup(ego.x_m, ego.y_m, ego.earth_velocity[1], speeds_mps.tolist(), dt_s,
+                          band_m[0], band_m[1], math.sin(limits.heading_max_rad), limits.ay_max_mps2 * dt_s,
+                          limits.fx_obstacle_share,
+                          lane_change_to_y_m if limits.lateral_floor else math.nan)
     zero = [0.0] * (n + 1)
-    goal_y = lane_change_to_y_m if limits.lateral_floor else math.nan
-    extra = (limits.fx_obstacle_share, goal_y)
-    xs, ys, vxs, vys = _integrate(field, *start, speeds, dt_s, bounds, zero, zero, zero, *extra)
+    xs, ys, vxs, vys = _integrate(field, setup, _ObstacleForces(zero, zero, zero))
     for _ in range(OBSTACLE_PASSES):
         fx, fy, coupling = field.obstacle_force(np.array(xs), np.array(ys), np.array(vxs), np.array(vys), t)
         if not (fx.any() or fy.any() or coupling.any()):
             break
-        xs, ys, vxs, vys = _integrate(field, *start, speeds, dt_s, bounds, fx.tolist(), fy.tolist(),
-                                      coupling.tolist(), *extra)
+        xs, ys, vxs, vys = _integrate(field, setup, _ObstacleForces(fx.tolist(), fy.tolist(), coupling.tolist()))
     vx, vy = np.array(vxs), np.array(vys)
     yaw = np.where(np.hypot(vx, vy) > 0.0, np.arctan2(vy, vx), ego.yaw_rad)
     yaw[0] = ego.yaw_rad
