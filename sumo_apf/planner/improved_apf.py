@@ -10,9 +10,11 @@ the path of the resultant (see :mod:`sumo_apf.planner.path`).
 Beyond the paper, each behind a parameter that switches it off:
 
 - The longitudinal layers of :mod:`sumo_apf.planner.speed_reference` (``speed.acc_enabled``): the
-  target speed follows the kept lane's leader (in LK, while (44) follows it or while no lane change
-  is open) with a time gap inside ISO 15622's comfort limits, brakes
-  comfortably for a vehicle the planned footprint would touch, and brakes fully where the gap to a
+  target speed follows the leader of the state's lane (the kept lane in LK, the target lane in LC)
+  with a time gap inside ISO 15622's comfort limits; in LK with a lane change open it defers
+  braking for a slower, non-braking leader to the decision, which is then due once a comfortable
+  stop would no longer do (:meth:`ImprovedApfPlanner._beyond_comfort`); it brakes comfortably for
+  a vehicle the planned footprint would touch or that cuts in, and fully where the gap to a
   vehicle in the ego's path is what braking needs and steering cannot clear it (in LK; in LC where
   clearing it laterally would need more than ``apf.path_ay_urgent_g``). The path is rolled out at
   the reference's current acceleration. Off: (44)'s step, and the target capped at the speed of a

@@ -5,12 +5,15 @@ The paper's eq (44) steps the target speed to OB's the moment the ego enters OB'
 following; the fuzzy-PID (k_p0 = 3) then brakes at a_be (5.47 m/s^2, 0.56 g) with jerks of
 15-25 m/s^3 in plain following. Here the fuzzy-PID tracks a reference v_ref that moves at a_ref:
 
-- Following (the LK leader of (44)): the Intelligent Driver Model (Treiber, Hennecke & Helbing,
-  Phys. Rev. E 62, 1805 (2000)) with a time gap T and standstill gap s_0,
-  a = a_max [1 - (v/v_d)^4 - (s*/s)^2], s* = s_0 + v T + v dv / (2 sqrt(a_max b)); otherwise its
-  free-road term a_max [1 - (v/v_d)^4].
+- Following (the leader the planner hands over): the Intelligent Driver Model (Treiber, Hennecke &
+  Helbing, Phys. Rev. E 62, 1805 (2000)) with a time gap T and standstill gap s_0,
+  a = a_max [1 - (v/v_d)^4 - (s*/s)^2], s* = s_0 + v T + v dv / (2 sqrt(a_max b)); without a
+  leader its free-road term a_max [1 - (v/v_d)^4]. With ``defer_braking`` (a lane change is open
+  past that leader) the interaction term may not brake, only hold the speed, while the leader
+  does not brake (:mod:`~sumo_apf.planner.lead_braking`) and a stop at b would still do.
 - Comfort brake: a vehicle the planned footprint would touch (a lane change that has not cleared
-  it) asks for the constant deceleration dv^2 / (2 (s - s_0)) that matches its speed at s_0.
+  it) or that cuts in (``speed.cut_in_horizon_s``) asks for the constant deceleration
+  dv^2 / (2 (s - s_0)) that matches its speed at s_0.
 - Both are clipped to ``speed.decel_max_mps2`` (3.0 m/s^2: the fuzzy-PID overshoots a ramp of its
   reference by ~15 %, so the vehicle stays within ISO 15622's 3.5 m/s^2) and a_ref follows them at
   <= ``speed.jerk_max_mps3`` (ISO 15622's 2.5 m/s^3).
