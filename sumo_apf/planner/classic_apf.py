@@ -86,7 +86,8 @@ class ClassicApfPlanner:
         self._dt = dt_s
         self._limits = PathLimits.of(params)
         self._speed = SpeedReference(params, dt_s)
-        self._horizon_s = params.mpc.n_p * dt_s
+        self._t_s = np.arange(params.mpc.n_p + 1) * dt_s  # the path points' times
+        self._horizon_s = float(self._t_s[-1])
 
     def reset(self) -> None:
         """Forget the speed reference."""
@@ -114,8 +115,8 @@ class ClassicApfPlanner:
         speed_rec = None
         if p.speed.acc_enabled:
             decels = self._speed.braking_mps2(snap.obstacles)
-            touched, in_path = path_leads(obs, decels, path, np.arange(p.mpc.n_p + 1) * self._dt, ego,
-                                          p.vehicle, lateral_escape=False, cut_in_horizon_s=p.speed.cut_in_horizon_s)
+            touched, in_path = path_leads(obs, decels, path, self._t_s, ego, p.vehicle, lateral_escape=False,
+                                          cut_in_horizon_s=p.speed.cut_in_horizon_s)
             # the ACC follows the leader of the ego's lane, deferring braking to the field's
             # avoidance while that leader does not brake and a comfortable stop would still do
             leader, _ = obs.neighbours(road.lane_of(ego.y_m), road, ego.x_m)

@@ -59,9 +59,9 @@ def next_state(state: DecisionState, inputs: DecisionInputs) -> DecisionState:
     if state.mode == LC:
         return DecisionState(LK, state.lane) if inputs.in_target_lane else state
     engaged = inputs.leader_in_range or (state.following and inputs.leader_near)
-    can_change = inputs.candidate_lane is not None and inputs.candidate_feasible
-    if can_change and inputs.candidate_lane is not None and (engaged or state.lane != inputs.home_lane):
-        return DecisionState(LC, inputs.candidate_lane)
+    lane = inputs.candidate_lane
+    if lane is not None and inputs.candidate_feasible and (engaged or state.lane != inputs.home_lane):
+        return DecisionState(LC, lane)
     return DecisionState(LK, state.lane, following=engaged)
 
 

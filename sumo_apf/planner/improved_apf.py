@@ -42,13 +42,12 @@ from sumo_apf.planner.decision import (
     target_speed_mps,
 )
 from sumo_apf.planner.lane_check import NO_LANE, LaneSpacing, gains_time, lane_spacing
-from sumo_apf.planner.lead_braking import needed_decel_mps2
 from sumo_apf.planner.obstacles import ObstacleArrays, bumper_gaps_m, lateral_overlap, touched_ahead
 from sumo_apf.planner.path import PathLimits, drivable_band_m, roll_out, speed_profile
 from sumo_apf.planner.plan import LC, LK, Plan, PlanDebug
 from sumo_apf.planner.resultant import ImprovedField, ObstacleModel, ObstacleTerms
 from sumo_apf.planner.safety_distance import braking_distance_m
-from sumo_apf.planner.speed_reference import Lead, SpeedReference, ego_centre_x_m, path_leads
+from sumo_apf.planner.speed_reference import Lead, SpeedReference, comfortable_stop_suffices, ego_centre_x_m, path_leads
 from sumo_apf.snapshot import Snapshot
 
 LATERAL_CLEARANCE_M = 0.2  # lateral room the urgency test asks for beyond the footprints' contact
@@ -113,8 +112,7 @@ class ImprovedApfPlanner:
         if not sp.acc_enabled:
             return False
         gap = float(bumper_gaps_m(obs, ego_centre_x_m(ego, veh), ego.yaw_rad, veh.length_m, veh.width_m)[leader])
-        need = needed_decel_mps2(gap - sp.min_gap_m, ego.speed_mps, float(obs.vx_mps[leader]), 0.0)
-        return need > sp.comfort_decel_mps2
+        return not comfortable_stop_suffices(gap, ego.speed_mps, float(obs.vx_mps[leader]), sp)
 
     def _decide(self, state: DecisionState, obs: ObstacleArrays, snap: Snapshot
                 ) -> tuple[DecisionState, int | None, LaneSpacing, ObstacleTerms]:

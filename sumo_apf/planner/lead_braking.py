@@ -6,6 +6,8 @@ longitudinal layers read it from here, with one threshold below which a speed ch
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from sumo_apf.snapshot import Obstacle
@@ -44,9 +46,9 @@ def needed_decel_mps2(room_m: float, v_mps: float, v_lead_mps: float, lead_decel
     closing = v_mps - v_lead_mps
     braking = lead_decel_mps2 > BRAKING_MPS2
     if room_m <= 0.0:
-        return np.inf if closing > 0.0 or braking else 0.0
+        return math.inf if closing > 0.0 or braking else 0.0
     need = closing * closing / (2.0 * room_m) if closing > 0.0 else 0.0
     if braking:
         v_lead = max(v_lead_mps, 0.0)
         need = max(need, v_mps * v_mps / (2.0 * (room_m + v_lead * v_lead / (2.0 * lead_decel_mps2))))
-    return float(need)
+    return need

@@ -117,12 +117,12 @@ def intruding_ahead(obs: ObstacleArrays, ego_x_m: float, ego_y_m: float, ego_vx_
     ``horizon_s`` and before the ego, closing at its present speed, has passed them (a cut-in
     seen as it starts, before the planned footprint reaches it)."""
     ehx, ehy = half_extents(ego_yaw_rad, ego_length_m, ego_width_m)
+    gap_x = bumper_gaps_m(obs, ego_x_m, ego_yaw_rad, ego_length_m, ego_width_m)
     dy = obs.y_m - ego_y_m
     lat_gap = np.abs(dy) - (ehy + obs.half_y_m)
     lat_closing = -np.sign(dy) * (obs.vy_mps - ego_vy_mps)
     lon_closing = ego_vx_mps - obs.vx_mps
     with np.errstate(divide="ignore", invalid="ignore"):
         t_lat = np.where(lat_closing > 0.0, lat_gap / lat_closing, np.inf)
-        gap_x = obs.x_m - obs.half_x_m - (ego_x_m + ehx)
         t_passed = np.where(lon_closing > 0.0, (gap_x + 2.0 * (ehx + obs.half_x_m)) / lon_closing, np.inf)
     return (obs.x_m > ego_x_m) & (lat_gap > 0.0) & (t_lat <= np.minimum(horizon_s, t_passed))

@@ -33,7 +33,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sumo_apf.params import Params, VehicleParams
+from sumo_apf.params import Params, SpeedParams, VehicleParams
 from sumo_apf.planner.lead_braking import BRAKING_MPS2, BrakingTracker, needed_decel_mps2
 from sumo_apf.planner.obstacles import ObstacleArrays, bumper_gaps_m, intruding_ahead, lateral_overlap, touched_ahead
 from sumo_apf.planner.plan import SpeedRecord
@@ -67,6 +67,13 @@ def comfort_brake_mps2(gap_m: float, v_mps: float, v_lead_mps: float, min_gap_m:
     if dv <= 0.0:
         return 0.0
     return -dv * dv / (2.0 * max(gap_m - min_gap_m, MIN_ROOM_M))
+
+
+def comfortable_stop_suffices(gap_m: float, v_mps: float, v_lead_mps: float, sp: SpeedParams) -> bool:
+    """Stopping the closing on a lead ``gap_m`` ahead (bumper to bumper, at its present speed)
+    before ``sp.min_gap_m`` needs no more than the IDM's comfortable deceleration: braking for it
+    may still wait (for the lane-change decision of (44))."""
+    return needed_decel_mps2(gap_m - sp.min_gap_m, v_mps, v_lead_mps, 0.0) <= sp.comfort_decel_mps2
 
 
 def braking_needs_m(v_mps: float, v_lead_mps: float, brake_mps2: float, delay_s: float,
@@ -146,9 +153,8 @@ class SpeedReference:
         a = idm_accel_mps2(v_mps, desired_mps, sp)
         if follow is not None:
             a_follow = idm_accel_mps2(v_mps, desired_mps, sp, follow.gap_m, follow.v_mps)
-            room = follow.gap_m - sp.min_gap_m
             defer = (defer_braking and follow.decel_mps2 <= BRAKING_MPS2
-                     and needed_decel_mps2(room, v_mps, follow.v_mps, 0.0) <= sp.comfort_decel_mps2)
+                     and comfortable_stop_suffices(follow.gap_m, v_mps, follow.v_mps, sp))
             a = max(a_follow, min(a, 0.0)) if defer else a_follow
         for c in touched:
             a = min(a, comfort_brake_mps2(c.gap_m, v_mps, c.v_mps, sp.min_gap_m))
