@@ -31,7 +31,7 @@ Choices where the paper is silent or wrong:
 from __future__ import annotations
 
 import math
-from typing import cast
+from typing import NamedTuple
 
 from sumo_apf.params import VehicleParams
 from sumo_apf.vehicle.state import EgoState
@@ -41,50 +41,75 @@ State = tuple[float, float, float, float, float, float, float]
 _RK4_STABLE_LAMBDA_H = 2.5  # RK4's real-axis stability limit is 2.785; keep a margin
 
 
-def tyre_forces(vx: float, vy: float, r: float, delta: float,
-                vehicle: VehicleParams) -> tuple[float, float]:
-    """Lateral force of one front and one rear tyre (N), linear tyres, eq (34)."""
-    v_s = max(vx, vehicle.min_slip_speed_mps)
-    alpha_f = (min(max(vx, 0.0), v_s) * delta - vy - vehicle.a_m * r) / v_s  # eq (35), small delta
-    alpha_r = (vehicle.b_m * r - vy) / v_s                                  # eq (35)
-    return vehicle.c_yf_npr * alpha_f, vehicle.c_yr_npr * alpha_r           # eq (34)
+class Constants(NamedTuple):
+    """The VehicleParams that the model reads, bound once (``of``) for the hot loop."""
+    min_slip_speed_mps: float
+    a_m: float
+    b_m: float
+    c_yf_npr: float
+    c_yr_npr: float
+    mass_kg: float
+    iz_kgm2: float
+    drive_lag_s: float
+    brake_max_mps2: float
+    accel_max_mps2: float
+
+    @classmethod
+    def of(cls, vehicle: VehicleParams) -> Constants:
+        """The constants of ``vehicle``."""
+        return cls(vehicle.min_slip_speed_mps, vehicle.a_m, vehicle.b_m, vehicle.c_yf_npr,
+                   vehicle.c_yr_npr, vehicle.mass_kg, vehicle.iz_kgm2, vehicle.drive_lag_s,
+                   vehicle.brake_max_mps2, vehicle.accel_max_mps2)
+
+    def drive_command(self, a_demand: float) -> float:
+        """The demand within the drive and brake limits (m/s^2), the drive lag's input."""
+        return min(max(a_demand, -self.brake_max_mps2), self.accel_max_mps2)
 
 
 def body_accelerations(vx: float, vy: float, r: float, ax: float, delta: float,
-                       vehicle: VehicleParams) -> tuple[float, float, float]:
-    """Body-frame CG acceleration (m/s^2) and yaw acceleration (rad/s^2) from the tyre forces:
-    (vx_dot - vy r, vy_dot + vx r, r_dot), eq (35)."""
-    fyf, fyr = tyre_forces(vx, vy, r, delta, vehicle)
-    m = vehicle.mass_kg
+                       k: Constants) -> tuple[float, float, float]:
+    """Body-frame CG acceleration (m/s^2) and yaw acceleration (rad/s^2) from the lateral forces
+    of the linear tyres: (vx_dot - vy r, vy_dot + vx r, r_dot), eqs (34)-(35)."""
+    v_min, a_m, b_m, c_f, c_r, m, iz, _tau, _brake, _accel = k
+    v_s = max(vx, v_min)
+    alpha_f = (min(max(vx, 0.0), v_s) * delta - vy - a_m * r) / v_s  # eq (35), small delta
+    alpha_r = (b_m * r - vy) / v_s                                  # eq (35)
+    fyf, fyr = c_f * alpha_f, c_r * alpha_r                         # eq (34), one tyre each
     a_x = ax - 2.0 * fyf * delta / m                  # eq (35) x, sign of F_yf delta corrected
     if vx <= 0.0 and vy * r + a_x < 0.0:
         a_x = -vy * r                                  # at rest the brakes hold: vx_dot = 0
     a_y = 2.0 * (fyf + fyr) / m                        # eq (35) y
-    r_dot = 2.0 * (vehicle.a_m * fyf - vehicle.b_m * fyr) / vehicle.iz_kgm2  # eq (35) yaw
+    r_dot = 2.0 * (a_m * fyf - b_m * fyr) / iz        # eq (35) yaw
     return a_x, a_y, r_dot
 
 
-def derivatives(x: State, u: tuple[float, float], vehicle: VehicleParams) -> State:
-    """x_dot = f(x, u) of the model (state and input as in the module docstring)."""
-    vx, vy, phi, r, _x, _y, ax = x
-    delta, a_demand = u
-    a_x, a_y, r_dot = body_accelerations(vx, vy, r, ax, delta, vehicle)
+def _rates(vx: float, vy: float, phi: float, r: float, ax: float, delta: float, a_cmd: float,
+           k: Constants) -> State:
+    """x_dot = f(x, u) with the drive command a_cmd (X, Y do not enter f)."""
+    a_x, a_y, r_dot = body_accelerations(vx, vy, r, ax, delta, k)
     c, s = math.cos(phi), math.sin(phi)
-    a_cmd = min(max(a_demand, -vehicle.brake_max_mps2), vehicle.accel_max_mps2)
     return (vy * r + a_x,                                          # eq (33)/(35) x
             -vx * r + a_y,                                         # eq (33)/(35) y
             r,
             r_dot,                                                 # eq (33)/(35) yaw
             vx * c - vy * s,                                       # eq (36) X_dot
             vx * s + vy * c,                                       # eq (36) Y_dot
-            (a_cmd - ax) / vehicle.drive_lag_s)                    # first-order drive lag
+            (a_cmd - ax) / k.drive_lag_s)                          # first-order drive lag
+
+
+def derivatives(x: State, u: tuple[float, float], vehicle: VehicleParams) -> State:
+    """x_dot = f(x, u) of the model (state and input as in the module docstring)."""
+    vx, vy, phi, r, _x, _y, ax = x
+    delta, a_demand = u
+    k = Constants.of(vehicle)
+    return _rates(vx, vy, phi, r, ax, delta, k.drive_command(a_demand), k)
 
 
 def lateral_coefficients(vx: float, vehicle: VehicleParams
                          ) -> tuple[tuple[float, float, float, float], tuple[float, float]]:
     """The lateral dynamics at a held vx, exactly (the tyres are linear): [vy_dot, r_dot] =
     [[a_vv, a_vr], [a_rv, a_rr]] [vy, r] + [b_v, b_r] delta, eqs (33)-(35); returns
-    ((a_vv, a_vr, a_rv, a_rr), (b_v, b_r)) with the slip-speed floor of :func:`tyre_forces`."""
+    ((a_vv, a_vr, a_rv, a_rr), (b_v, b_r)) with the slip-speed floor of :func:`body_accelerations`."""
     v_s = max(vx, vehicle.min_slip_speed_mps)
     k_delta = min(max(vx, 0.0), v_s) / v_s            # d alpha_f / d delta, eq (35)
     m, iz, a, b = vehicle.mass_kg, vehicle.iz_kgm2, vehicle.a_m, vehicle.b_m
@@ -103,15 +128,24 @@ def stiffest_rate_1ps(vehicle: VehicleParams) -> float:
     return max(math.sqrt(sum(c * c for c in a_lat)), 1.0 / vehicle.drive_lag_s)
 
 
-def _rk4(x: State, u: tuple[float, float], h: float, vehicle: VehicleParams) -> State:
-    """One classical Runge-Kutta step of length h."""
+def _rk4(x: State, delta: float, a_cmd: float, h: float, k: Constants) -> State:
+    """One classical Runge-Kutta step of length h (X, Y do not enter f: no stage values)."""
     half, sixth = 0.5 * h, h / 6.0
-    k1 = derivatives(x, u, vehicle)
-    k2 = derivatives(cast(State, tuple([xi + half * ki for xi, ki in zip(x, k1)])), u, vehicle)
-    k3 = derivatives(cast(State, tuple([xi + half * ki for xi, ki in zip(x, k2)])), u, vehicle)
-    k4 = derivatives(cast(State, tuple([xi + h * ki for xi, ki in zip(x, k3)])), u, vehicle)
-    return cast(State, tuple([xi + sixth * (a + 2.0 * b + 2.0 * c + d)
-                              for xi, a, b, c, d in zip(x, k1, k2, k3, k4)]))
+    vx, vy, phi, r, px, py, ax = x
+    k1 = _rates(vx, vy, phi, r, ax, delta, a_cmd, k)
+    k2 = _rates(vx + half * k1[0], vy + half * k1[1], phi + half * k1[2], r + half * k1[3],
+                ax + half * k1[6], delta, a_cmd, k)
+    k3 = _rates(vx + half * k2[0], vy + half * k2[1], phi + half * k2[2], r + half * k2[3],
+                ax + half * k2[6], delta, a_cmd, k)
+    k4 = _rates(vx + h * k3[0], vy + h * k3[1], phi + h * k3[2], r + h * k3[3],
+                ax + h * k3[6], delta, a_cmd, k)
+    return (vx + sixth * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0]),
+            vy + sixth * (k1[1] + 2.0 * k2[1] + 2.0 * k3[1] + k4[1]),
+            phi + sixth * (k1[2] + 2.0 * k2[2] + 2.0 * k3[2] + k4[2]),
+            r + sixth * (k1[3] + 2.0 * k2[3] + 2.0 * k3[3] + k4[3]),
+            px + sixth * (k1[4] + 2.0 * k2[4] + 2.0 * k3[4] + k4[4]),
+            py + sixth * (k1[5] + 2.0 * k2[5] + 2.0 * k3[5] + k4[5]),
+            ax + sixth * (k1[6] + 2.0 * k2[6] + 2.0 * k3[6] + k4[6]))
 
 
 class BicycleModel:
@@ -119,6 +153,7 @@ class BicycleModel:
 
     def __init__(self, vehicle: VehicleParams):
         self.vehicle = vehicle
+        self._k = Constants.of(vehicle)
         self._delta_max_rad = math.radians(vehicle.delta_max_deg)
         self._rate_1ps = stiffest_rate_1ps(vehicle)
 
@@ -133,13 +168,13 @@ class BicycleModel:
         if not dt_s > 0.0:
             raise ValueError(f"dt_s must be > 0, got {dt_s!r}")
         delta = min(max(steer_rad, -self._delta_max_rad), self._delta_max_rad)
-        u = (delta, accel_demand_mps2)
+        a_cmd = self._k.drive_command(accel_demand_mps2)
         n = self.substeps(dt_s)
         h = dt_s / n
         x: State = (state.vx_mps, state.vy_mps, state.yaw_rad, state.yaw_rate_rps,
                     state.x_m, state.y_m, state.ax_mps2)
         for _ in range(n):
-            x = _rk4(x, u, h, self.vehicle)
+            x = _rk4(x, delta, a_cmd, h, self._k)
             if x[0] <= 0.0:                                  # stopped: no reversing, no braking
                 x = (0.0, x[1], x[2], x[3], x[4], x[5], max(x[6], 0.0))
         vx, vy, phi, r, px, py, ax = x
@@ -150,5 +185,5 @@ class BicycleModel:
         """Body-frame CG acceleration (ax, ay) in m/s^2; ay = vy_dot + vx r."""
         delta = min(max(steer_rad, -self._delta_max_rad), self._delta_max_rad)
         a_x, a_y, _ = body_accelerations(state.vx_mps, state.vy_mps, state.yaw_rate_rps,
-                                         state.ax_mps2, delta, self.vehicle)
+                                         state.ax_mps2, delta, self._k)
         return a_x, a_y

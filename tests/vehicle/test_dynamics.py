@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from sumo_apf.params import build_params
-from sumo_apf.vehicle.dynamics import BicycleModel, derivatives
+from sumo_apf.vehicle.dynamics import BicycleModel, Constants, derivatives
 from sumo_apf.vehicle.state import EgoState
 
 DT_S = 0.05
@@ -112,3 +112,13 @@ def test_stiff_overrides_get_more_substeps_and_stay_finite():
     states = run(model, EgoState(0.0, 0.0, 0.0, 5.0), math.radians(10.0), -5.0, 4.0)
     assert all(math.isfinite(s.y_m) and math.isfinite(s.yaw_rate_rps) for s in states)
     assert states[-1].vx_mps == 0.0 and abs(states[-1].vy_mps) < 1e-6
+
+
+def test_bound_constants_are_the_vehicles_and_clip_the_demand():
+    """Constants.of binds the VehicleParams the model reads; drive_command clips the demand to
+    [-brake_max, accel_max] = [-5.47, 3.0] m/s^2 (the defaults)."""
+    vehicle = build_params().vehicle
+    k = Constants.of(vehicle)
+    assert k._asdict() == {name: getattr(vehicle, name) for name in Constants._fields}
+    assert [k.drive_command(a) for a in (-9.0, -5.47, -1.0, 2.5, 3.0, 7.0)] == [
+        -5.47, -5.47, -1.0, 2.5, 3.0, 3.0]
