@@ -39,6 +39,7 @@ Choices where the paper is silent or differs:
 """
 from __future__ import annotations
 
+import functools
 import math
 import time
 from dataclasses import dataclass
@@ -70,12 +71,20 @@ class MpcDebug:
     slack: float
 
 
+@functools.cache
+def _identity(n: int) -> np.ndarray:
+    """The n x n identity, made once (read-only)."""
+    eye = np.eye(n)
+    eye.flags.writeable = False
+    return eye
+
+
 def expm_taylor(m: np.ndarray) -> np.ndarray:
     """exp(m) of a small dense matrix by scaling and squaring a Taylor series."""
     norm = float(np.abs(m).sum(axis=1).max())
     s = max(0, math.ceil(math.log2(norm / 0.5))) if norm > 0.5 else 0
     a = m / (2.0 ** s)
-    eye = np.eye(m.shape[0])
+    eye = _identity(m.shape[0])
     e = eye + a / _TAYLOR_ORDER
     for k in range(_TAYLOR_ORDER - 1, 0, -1):
         e = eye + (a @ e) / k
@@ -84,38 +93,38 @@ def expm_taylor(m: np.ndarray) -> np.ndarray:
     return e
 
 
-def lateral_model(vx: float, vy: float, phi: float, r: float, delta: float,
-                  vehicle: VehicleParams
-                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """Linearisation (eq 37) of the plant's own f (:func:`sumo_apf.vehicle.dynamics.derivatives`,
-    eqs 35-36) at (vy, phi, r, delta) with vx held: x_dot = A x + B delta + c for
-    x = [vy, phi, r, Y], and the lateral acceleration a_y = vy_dot + vx r = H [x; delta].
-    Analytic: the tyres are linear, so A and B of vy, r depend on vx only (c is 0 there); only
-    Y_dot = vx sin(phi) + vy cos(phi) of eq (36) is linearised at the heading."""
+def lateral_model(vx: float, vehicle: VehicleParams) -> tuple[np.ndarray, np.ndarray]:
+    """The part of the linearisation (eq 37) of the plant's own f
+    (:func:`sumo_apf.vehicle.dynamics.derivatives`, eqs 35-36) that depends on vx alone:
+    [vy_dot, phi_dot, r_dot] = F_c w for w = [vy, phi, r, delta] (F_c: (3, 4)), and the lateral
+    acceleration a_y = vy_dot + vx r = h w. Exact: the tyres are linear."""
     (a_vv, a_vr, a_rv, a_rr), (b_v, b_r) = lateral_coefficients(vx, vehicle)
+    f_c = np.array(((a_vv, 0.0, a_vr, b_v),                     # eq (35) y
+                    (0.0, 0.0, 1.0, 0.0),                       # phi_dot = r
+                    (a_rv, 0.0, a_rr, b_r)))                    # eq (35) yaw
+    return f_c, np.array((a_vv, 0.0, a_vr + vx, b_v))
+
+
+def heading_row(vx: float, vy: float, phi: float) -> tuple[float, float, float]:
+    """Y_dot = vx sin(phi) + vy cos(phi) of eq (36) linearised at (vy, phi) with vx held:
+    Y_dot ~ y_vy vy + y_phi phi + c_y (Y and r do not enter); returns (y_vy, y_phi, c_y)."""
     cos_phi, sin_phi = math.cos(phi), math.sin(phi)
     y_phi = vx * cos_phi - vy * sin_phi                          # d Y_dot / d phi, eq (36)
-    a_mat = np.array(((a_vv, 0.0, a_vr, 0.0),                    # eq (35) y
-                      (0.0, 0.0, 1.0, 0.0),                      # phi_dot = r
-                      (a_rv, 0.0, a_rr, 0.0),                    # eq (35) yaw
-                      (cos_phi, y_phi, 0.0, 0.0)))               # eq (36) Y, Y does not enter f
-    b_vec = np.array((b_v, 0.0, b_r, 0.0))
-    c_vec = np.array((0.0, 0.0, 0.0, vx * sin_phi - y_phi * phi))  # f(x0) - A x0 - B delta0
-    h_vec = np.array((a_vv, 0.0, a_vr + vx, 0.0, b_v))
-    return a_mat, b_vec, c_vec, h_vec
+    return cos_phi, y_phi, vx * sin_phi - y_phi * phi            # f(x0) - A x0
 
 
-def _matrix_powers(f: np.ndarray, n: int) -> np.ndarray:
-    """f^0 .. f^n stacked (n + 1, k, k), by doubling: log2(n) batched products."""
-    powers = np.empty((n + 1,) + f.shape)
-    powers[0] = np.eye(f.shape[0])
+def _matrix_powers(f: np.ndarray, powers: np.ndarray) -> None:
+    """powers (n + 1, k, k) filled with f^0 .. f^n, by doubling: log2(n) batched products."""
+    n = powers.shape[0] - 1
+    powers[0] = _identity(f.shape[0])
     filled, f_filled = 1, f                                      # f_filled = f^filled
-    while filled <= n:
+    while True:
         take = min(filled, n + 1 - filled)
         powers[filled:filled + take] = powers[:take] @ f_filled
         filled += take
+        if filled > n:
+            return
         f_filled = f_filled @ f_filled
-    return powers
 
 
 def _csc_order(pattern: np.ndarray) -> tuple[sp.csc_matrix, np.ndarray]:
@@ -190,6 +199,16 @@ class LateralMpc:
         self._q = np.zeros(n)
         self._err = np.empty((n_p, 2))
         self._free = np.empty((n_p, 4))
+        # Work arrays of _discretise and _predict (their fixed entries set here once).
+        self._van_loan_dt = np.zeros((8, 8))
+        self._van_loan_dt[:4, 4:] = np.eye(4) * dt_s
+        self._powers = np.empty((n_p + 1, 4, 4))
+        self._out_rows = np.zeros((3, 4))
+        self._out_rows[0, 1] = 1.0
+        self._maps = np.empty((n_p, 6, 4))
+        self._steps = np.empty((n_p, 6))
+        self._h_y = np.zeros(3)
+        self._w = np.empty(4)
         self.reset()
 
     def reset(self) -> None:
@@ -198,30 +217,29 @@ class LateralMpc:
         self._solver: osqp.OSQP | None = None
         self._model_vx: float | None = None
 
-    def _discretise(self, vx: float, a_c: np.ndarray, b_c: np.ndarray, h_vec: np.ndarray) -> None:
+    def _discretise(self, vx: float) -> None:
         """The horizon maps of speed vx (eq 38), self._maps (N_p, 6, 4): row k-1 maps
         w = [vy, phi, r, u] (u held) at time 0 to [phi, beta, a_y] at prediction k, and to
         K_Y sum_{i<k} F^i, whose product with the Y row h gives Y_k - Y_0 - k c_Y dt.
 
-        w_dot = F_c w, F_c = [[A, B], [0, 0]] (eq 37 without Y) has the exact zero-order hold
-        w_{k+1} = F w_k, F = exp(F_c dt); Y_dot = h w + c_Y (its row of A, constant over the
-        horizon) gives Y_{k+1} = Y_k + h K w_k + c_Y dt, K = int_0^dt exp(F_c s) ds. Both from
-        one exponential (C. Van Loan, IEEE TAC 23, 1978): exp([[F_c, I], [0, 0]] dt) =
-        [[F, K], [0, I]]. Also the step responses of [phi, beta, a_y] and, over their bounds,
-        the soft rows of the constraint matrix (eq 40)."""
-        van_loan = np.zeros((8, 8))
-        van_loan[:3, :3], van_loan[:3, 3] = a_c[:3, :3], b_c[:3]
-        van_loan[:4, 4:] = np.eye(4)
-        e = expm_taylor(van_loan * self.dt_s)
-        powers = _matrix_powers(e[:4, :4], self._n_p)                 # F^0 .. F^N_p
-        out = np.zeros((3, 4))                                        # [phi, beta, a_y] of w
-        out[0, 1] = 1.0
+        w_dot = F_c w (:func:`lateral_model`, w's rows of eq 37 plus u_dot = 0) has the exact
+        zero-order hold w_{k+1} = F w_k, F = exp(F_c dt); Y_dot = h w + c_Y
+        (:func:`heading_row`, constant over the horizon) gives Y_{k+1} = Y_k + h K w_k + c_Y dt,
+        K = int_0^dt exp(F_c s) ds. Both from one exponential (C. Van Loan, IEEE TAC 23, 1978):
+        exp([[F_c, I], [0, 0]] dt) = [[F, K], [0, I]]. Also the step responses of
+        [phi, beta, a_y] and, over their bounds, the soft rows of the constraint matrix (eq 40)."""
+        f_c, h_w = lateral_model(vx, self.params.vehicle)
+        np.multiply(f_c, self.dt_s, out=self._van_loan_dt[:3, :4])
+        e = expm_taylor(self._van_loan_dt)
+        powers = self._powers
+        _matrix_powers(e[:4, :4], powers)                            # F^0 .. F^N_p
+        out = self._out_rows                                          # [phi, beta, a_y] of w
         out[1, 0] = 1.0 / max(vx, self.params.vehicle.min_slip_speed_mps)
-        out[2] = h_vec[[0, 1, 2, 4]]                                  # a_y does not depend on Y
-        self._maps = np.concatenate([out @ powers[1:],
-                                     e[:3, 4:] @ np.cumsum(powers[:-1], axis=0)], axis=1)
+        out[2] = h_w
+        self._maps[:, :3] = out @ powers[1:]
+        self._maps[:, 3:] = e[:3, 4:] @ np.cumsum(powers[:-1], axis=0)
         # Responses to one normalised increment held from time 0: column u of the maps.
-        self._steps = self._maps[:, :, 3] * self._du_max
+        np.multiply(self._maps[:, :, 3], self._du_max, out=self._steps)
         self._g_ext[1:, :3] = self._steps[:, :3]
         self._ax[self._ax_soft] = (self._g_ext.ravel()[self._ax_soft_src]   # eq (40)
                                    * self._ax_soft_scale)
@@ -232,14 +250,15 @@ class LateralMpc:
         held) and its response (N_p, 4) to one normalised increment held from time 0 (the
         Toeplitz sensitivities' g), eq (38)."""
         vx = ego.vx_mps
-        a_c, b_c, c_c, h_vec = lateral_model(vx, ego.vy_mps, ego.yaw_rad, ego.yaw_rate_rps,
-                                             self._u_prev, self.params.vehicle)
         if self._model_vx is None or abs(vx - self._model_vx) > _VX_TOLERANCE_MPS:
-            self._discretise(vx, a_c, b_c, h_vec)
-        h_y = a_c[3, :3]                                              # Y row of A, eq (36)
-        resp = self._maps @ np.array((ego.vy_mps, ego.yaw_rad, ego.yaw_rate_rps, self._u_prev))
+            self._discretise(vx)
+        h_y = self._h_y                                               # Y row of A, eq (36)
+        h_y[0], h_y[1], c_y = heading_row(vx, ego.vy_mps, ego.yaw_rad)
+        w = self._w
+        w[:] = ego.vy_mps, ego.yaw_rad, ego.yaw_rate_rps, self._u_prev
+        resp = self._maps @ w
         self._free[:, :3] = resp[:, :3]
-        self._free[:, 3] = ego.y_m + resp[:, 3:] @ h_y + self._ahead_s * c_c[3]
+        self._free[:, 3] = ego.y_m + resp[:, 3:] @ h_y + self._ahead_s * c_y
         self._g_ext[1:, 3] = self._steps[:, 3:] @ h_y
         return self._free, self._g_ext[1:]
 

@@ -6,7 +6,7 @@ import pytest
 import scipy.linalg
 
 from benchmarks.lane_change_loop import closed_loop_lane_changes
-from sumo_apf.control.lateral_mpc import LateralMpc, expm_taylor, lateral_model
+from sumo_apf.control.lateral_mpc import LateralMpc, expm_taylor, heading_row, lateral_model
 from sumo_apf.params import build_params
 from sumo_apf.planner.plan import LC, LK, Plan
 from sumo_apf.vehicle.dynamics import derivatives
@@ -14,6 +14,17 @@ from sumo_apf.vehicle.state import EgoState
 
 DT_S = 0.05
 G = 9.80665
+
+
+def linear_model(vx, vy, phi, veh):
+    """Eq (37) assembled from lateral_model and heading_row: x_dot = A x + B delta + c for
+    x = [vy, phi, r, Y], and a_y = h [x; delta]."""
+    f_c, h_w = lateral_model(vx, veh)
+    y_vy, y_phi, c_y = heading_row(vx, vy, phi)
+    a_mat = np.zeros((4, 4))
+    a_mat[:3, :3], a_mat[3, :2] = f_c[:, :3], (y_vy, y_phi)
+    b_vec = np.append(f_c[:, 3], 0.0)
+    return a_mat, b_vec, np.array((0.0, 0.0, 0.0, c_y)), np.insert(h_w, 3, 0.0)
 
 
 def straight_plan(params, y_m, yaw_rad=0.0):
@@ -29,7 +40,7 @@ def test_linearisation_matches_the_textbook_bicycle_matrices():
     A x0 + B u0 + c = f(x0, u0)."""
     veh = build_params().vehicle
     vx, (vy, phi, r, y), u0 = 18.0, (0.3, 0.2, 0.1, 1.5), 0.02
-    a_mat, b_vec, c_vec, h_vec = lateral_model(vx, vy, phi, r, u0, veh)
+    a_mat, b_vec, c_vec, h_vec = linear_model(vx, vy, phi, veh)
     m, iz, a, b = veh.mass_kg, veh.iz_kgm2, veh.a_m, veh.b_m
     cf, cr = 2 * veh.c_yf_npr, 2 * veh.c_yr_npr
     expected_a = np.array([
@@ -62,7 +73,7 @@ def test_analytic_linearisation_equals_the_plants_jacobian(vx):
         dz = np.zeros(4)
         dz[i] = step
         jac[:, i] = (f(z0 + dz) - f(z0 - dz)) / (2 * step)
-    a_mat, b_vec, c_vec, _ = lateral_model(vx, *z0, veh)
+    a_mat, b_vec, c_vec, _ = linear_model(vx, z0[0], z0[1], veh)
     np.testing.assert_allclose(a_mat[:, :3], jac[:, :3], rtol=1e-7, atol=1e-8)
     np.testing.assert_allclose(b_vec, jac[:, 3], rtol=1e-7, atol=1e-8)
     x0 = np.array((z0[0], z0[1], z0[2], 0.0))
@@ -75,8 +86,7 @@ def zoh_horizon(params, ego, u_prev):
     period at a time."""
     veh, n_p = params.vehicle, params.mpc.n_p
     du_max = math.radians(params.mpc.d_delta_max_dps) * DT_S
-    a_mat, b_vec, c_vec, h_vec = lateral_model(ego.vx_mps, ego.vy_mps, ego.yaw_rad,
-                                               ego.yaw_rate_rps, u_prev, veh)
+    a_mat, b_vec, c_vec, h_vec = linear_model(ego.vx_mps, ego.vy_mps, ego.yaw_rad, veh)
     aug = np.zeros((6, 6))
     aug[:4, :4], aug[:4, 4], aug[:4, 5] = a_mat, b_vec, c_vec
     e = scipy.linalg.expm(aug * DT_S)
@@ -114,7 +124,7 @@ def test_zero_order_hold_matches_scipy_expm():
     """Eq (38) discretisation: the scaled Taylor series equals the matrix exponential."""
     params = build_params()
     for vx in (2.0, 20.0, 40.0):
-        a_mat, b_vec, c_vec, _ = lateral_model(vx, 0.1, 0.05, 0.02, 0.01, params.vehicle)
+        a_mat, b_vec, c_vec, _ = linear_model(vx, 0.1, 0.05, params.vehicle)
         aug = np.zeros((6, 6))
         aug[:4, :4], aug[:4, 4], aug[:4, 5] = a_mat, b_vec, c_vec
         np.testing.assert_allclose(expm_taylor(aug * DT_S), scipy.linalg.expm(aug * DT_S),
