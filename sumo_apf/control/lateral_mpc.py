@@ -120,7 +120,7 @@ def _matrix_powers(f: np.ndarray, powers: np.ndarray) -> None:
     filled, f_filled = 1, f                                      # f_filled = f^filled
     while True:
         take = min(filled, n + 1 - filled)
-        powers[filled:filled + take] = powers[:take] @ f_filled
+        np.matmul(powers[:take], f_filled, out=powers[filled:filled + take])
         filled += take
         if filled > n:
             return
@@ -202,10 +202,12 @@ class LateralMpc:
         # Work arrays of _discretise and _predict (their fixed entries set here once).
         self._van_loan_dt = np.zeros((8, 8))
         self._van_loan_dt[:4, 4:] = np.eye(4) * dt_s
+        self._van_loan_f = self._van_loan_dt[:3, :4]                      # F_c dt
         self._powers = np.empty((n_p + 1, 4, 4))
         self._out_rows = np.zeros((3, 4))
         self._out_rows[0, 1] = 1.0
         self._maps = np.empty((n_p, 6, 4))
+        self._maps_u = self._maps[:, :, 3]                                 # column u
         self._steps = np.empty((n_p, 6))
         self._h_y = np.zeros(3)
         self._w = np.empty(4)
@@ -229,7 +231,7 @@ class LateralMpc:
         exp([[F_c, I], [0, 0]] dt) = [[F, K], [0, I]]. Also the step responses of
         [phi, beta, a_y] and, over their bounds, the soft rows of the constraint matrix (eq 40)."""
         f_c, h_w = lateral_model(vx, self.params.vehicle)
-        np.multiply(f_c, self.dt_s, out=self._van_loan_dt[:3, :4])
+        np.multiply(f_c, self.dt_s, self._van_loan_f)
         e = expm_taylor(self._van_loan_dt)
         powers = self._powers
         _matrix_powers(e[:4, :4], powers)                            # F^0 .. F^N_p
@@ -239,7 +241,7 @@ class LateralMpc:
         self._maps[:, :3] = out @ powers[1:]
         self._maps[:, 3:] = e[:3, 4:] @ np.cumsum(powers[:-1], axis=0)
         # Responses to one normalised increment held from time 0: column u of the maps.
-        np.multiply(self._maps[:, :, 3], self._du_max, out=self._steps)
+        np.multiply(self._maps_u, self._du_max, self._steps)
         self._g_ext[1:, :3] = self._steps[:, :3]
         self._ax[self._ax_soft] = (self._g_ext.ravel()[self._ax_soft_src]   # eq (40)
                                    * self._ax_soft_scale)
