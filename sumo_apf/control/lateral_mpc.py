@@ -192,11 +192,18 @@ class LateralMpc:
         self._p_dense = np.zeros((n, n))
         self._p_dense[n_c, n_c] = 2.0 * mp.rho                             # eq (39) rho eps^2
         self._r_block = 2.0 * mp.r * self._du_max ** 2 * np.eye(n_c)       # eq (39) R
+        self._p_u = self._p_dense[:n_c, :n_c]                              # P's delta-u block
         self._l = np.full(m, -np.inf)
         self._u = np.full(m, np.inf)
         self._l[n_c:2 * n_c], self._u[n_c:2 * n_c] = -1.0, 1.0
         self._l[-1] = 0.0
         self._q = np.zeros(n)
+        self._q_u = self._q[:n_c]
+        # Views of the soft rows' bounds, (2, N_p) each: rows beta, a_y (eq 40).
+        self._soft_u = self._u[soft].reshape(2, 2, n_p)[:, 0]
+        self._soft_l = self._l[soft].reshape(2, 2, n_p)[:, 1]
+        self._soft_bounds = np.array([[self._beta_max], [self._ay_max]])
+        self._soft_free = np.empty((2, n_p))
         self._err = np.empty((n_p, 2))
         self._free = np.empty((n_p, 4))
         # Work arrays of _discretise and _predict (their fixed entries set here once).
@@ -204,6 +211,7 @@ class LateralMpc:
         self._van_loan_dt[:4, 4:] = np.eye(4) * dt_s
         self._van_loan_f = self._van_loan_dt[:3, :4]                      # F_c dt
         self._powers = np.empty((n_p + 1, 4, 4))
+        self._power_sums = np.empty((n_p, 4, 4))
         self._out_rows = np.zeros((3, 4))
         self._out_rows[0, 1] = 1.0
         self._maps = np.empty((n_p, 6, 4))
@@ -238,8 +246,9 @@ class LateralMpc:
         out = self._out_rows                                          # [phi, beta, a_y] of w
         out[1, 0] = 1.0 / max(vx, self.params.vehicle.min_slip_speed_mps)
         out[2] = h_w
-        self._maps[:, :3] = out @ powers[1:]
-        self._maps[:, 3:] = e[:3, 4:] @ np.cumsum(powers[:-1], axis=0)
+        np.matmul(out, powers[1:], out=self._maps[:, :3])
+        np.matmul(e[:3, 4:], np.cumsum(powers[:-1], axis=0, out=self._power_sums),
+                  out=self._maps[:, 3:])
         # Responses to one normalised increment held from time 0: column u of the maps.
         np.multiply(self._maps_u, self._du_max, self._steps)
         self._g_ext[1:, :3] = self._steps[:, :3]
@@ -277,14 +286,14 @@ class LateralMpc:
         self._err[:, 1] = free[:, 3] - plan.y_m[1:]
         th_y = self._g_ext.ravel()[self._theta_y_idx]                # (2 N_p, N_c)
         wth = th_y * self._w_y[:, None]
-        self._p_dense[:n_c, :n_c] = 2.0 * (th_y.T @ wth) + self._r_block   # eq (39) Q and R
-        self._q[:n_c] = 2.0 * (wth.T @ self._err.ravel())
-        fb, fa = free[:, 1] / self._beta_max, free[:, 2] / self._ay_max   # eq (40)
-        s0 = 2 * n_c
-        self._u[s0:s0 + n_p] = 1.0 - fb
-        self._l[s0 + n_p:s0 + 2 * n_p] = -1.0 - fb
-        self._u[s0 + 2 * n_p:s0 + 3 * n_p] = 1.0 - fa
-        self._l[s0 + 3 * n_p:s0 + 4 * n_p] = -1.0 - fa
+        np.matmul(th_y.T, wth, out=self._p_u)                     # eq (39) Q and R
+        self._p_u *= 2.0
+        self._p_u += self._r_block
+        np.matmul(wth.T, self._err.ravel(), out=self._q_u)
+        self._q_u *= 2.0
+        f_soft = np.divide(free[:, 1:3].T, self._soft_bounds, out=self._soft_free)  # eq (40)
+        np.subtract(1.0, f_soft, out=self._soft_u)
+        np.subtract(-1.0, f_soft, out=self._soft_l)
         self._l[:n_c] = -self._delta_max - self._u_prev          # eq (41) U bounds
         self._u[:n_c] = self._delta_max - self._u_prev
         px = self._p_dense.ravel()[self._p_flat]
