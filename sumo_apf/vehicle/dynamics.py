@@ -41,7 +41,7 @@ State = tuple[float, float, float, float, float, float, float]
 _RK4_STABLE_LAMBDA_H = 2.5  # RK4's real-axis stability limit is 2.785; keep a margin
 
 
-class Constants(NamedTuple):
+class PlantConstants(NamedTuple):
     """The VehicleParams that the model reads, bound once (``of``) for the hot loop."""
     min_slip_speed_mps: float
     a_m: float
@@ -55,7 +55,7 @@ class Constants(NamedTuple):
     accel_max_mps2: float
 
     @classmethod
-    def of(cls, vehicle: VehicleParams) -> Constants:
+    def of(cls, vehicle: VehicleParams) -> PlantConstants:
         """The constants of ``vehicle``."""
         return cls(vehicle.min_slip_speed_mps, vehicle.a_m, vehicle.b_m, vehicle.c_yf_npr,
                    vehicle.c_yr_npr, vehicle.mass_kg, vehicle.iz_kgm2, vehicle.drive_lag_s,
@@ -67,7 +67,7 @@ class Constants(NamedTuple):
 
 
 def body_accelerations(vx: float, vy: float, r: float, ax: float, delta: float,
-                       k: Constants) -> tuple[float, float, float]:
+                       k: PlantConstants) -> tuple[float, float, float]:
     """Body-frame CG acceleration (m/s^2) and yaw acceleration (rad/s^2) from the lateral forces
     of the linear tyres: (vx_dot - vy r, vy_dot + vx r, r_dot), eqs (34)-(35)."""
     v_min, a_m, b_m, c_f, c_r, m, iz, _tau, _brake, _accel = k
@@ -84,7 +84,7 @@ def body_accelerations(vx: float, vy: float, r: float, ax: float, delta: float,
 
 
 def _rates(vx: float, vy: float, phi: float, r: float, ax: float, delta: float, a_cmd: float,
-           k: Constants) -> State:
+           k: PlantConstants) -> State:
     """x_dot = f(x, u) with the drive command a_cmd (X, Y do not enter f)."""
     a_x, a_y, r_dot = body_accelerations(vx, vy, r, ax, delta, k)
     c, s = math.cos(phi), math.sin(phi)
@@ -101,7 +101,7 @@ def derivatives(x: State, u: tuple[float, float], vehicle: VehicleParams) -> Sta
     """x_dot = f(x, u) of the model (state and input as in the module docstring)."""
     vx, vy, phi, r, _x, _y, ax = x
     delta, a_demand = u
-    k = Constants.of(vehicle)
+    k = PlantConstants.of(vehicle)
     return _rates(vx, vy, phi, r, ax, delta, k.drive_command(a_demand), k)
 
 
@@ -128,7 +128,7 @@ def stiffest_rate_1ps(vehicle: VehicleParams) -> float:
     return max(math.sqrt(sum(c * c for c in a_lat)), 1.0 / vehicle.drive_lag_s)
 
 
-def _rk4(x: State, delta: float, a_cmd: float, h: float, k: Constants) -> State:
+def _rk4(x: State, delta: float, a_cmd: float, h: float, k: PlantConstants) -> State:
     """One classical Runge-Kutta step of length h (X, Y do not enter f: no stage values)."""
     half, sixth = 0.5 * h, h / 6.0
     vx, vy, phi, r, px, py, ax = x
@@ -153,7 +153,7 @@ class BicycleModel:
 
     def __init__(self, vehicle: VehicleParams):
         self.vehicle = vehicle
-        self._k = Constants.of(vehicle)
+        self._k = PlantConstants.of(vehicle)
         self._delta_max_rad = math.radians(vehicle.delta_max_deg)
         self._rate_1ps = stiffest_rate_1ps(vehicle)
 

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from sumo_apf.params import build_params
-from sumo_apf.vehicle.dynamics import BicycleModel, Constants, derivatives
+from sumo_apf.vehicle.dynamics import BicycleModel, PlantConstants, derivatives
 from sumo_apf.vehicle.state import EgoState
 
 DT_S = 0.05
@@ -115,10 +115,10 @@ def test_stiff_overrides_get_more_substeps_and_stay_finite():
 
 
 def test_bound_constants_are_the_vehicles_and_clip_the_demand():
-    """Constants.of binds the VehicleParams the model reads; drive_command clips the demand to
+    """PlantConstants.of binds the VehicleParams the model reads; drive_command clips the demand to
     [-brake_max, accel_max] = [-5.47, 3.0] m/s^2 (the defaults)."""
     vehicle = build_params().vehicle
-    k = Constants.of(vehicle)
-    assert k._asdict() == {name: getattr(vehicle, name) for name in Constants._fields}
+    k = PlantConstants.of(vehicle)
+    assert k._asdict() == {name: getattr(vehicle, name) for name in PlantConstants._fields}
     assert [k.drive_command(a) for a in (-9.0, -5.47, -1.0, 2.5, 3.0, 7.0)] == [
         -5.47, -5.47, -1.0, 2.5, 3.0, 3.0]
