@@ -97,12 +97,6 @@ class ImprovedApfPlanner:
         rho0 = float(self._model.turning.radius_m(desired_mps - leader_vx_mps))       # eq (17)
         return s_brake + self._p.apf.k_b * rho0  # eq (19) at v_e = desired speed
 
-    def _terms_now(self, obs: ObstacleArrays, snap: Snapshot, s_steer_m: float) -> ObstacleTerms:
-        """The obstacles' terms (22)-(28) at the ego now, shape (1, n)."""
-        ego = snap.ego
-        evx, evy = ego.earth_velocity
-        return self._model.terms(obs, s_steer_m, [ego.x_m], [ego.y_m], [evx], [evy], [0.0])
-
     def _beyond_comfort(self, obs: ObstacleArrays, leader: int, snap: Snapshot) -> bool:
         """Beyond the paper (with ``speed.acc_enabled``): stopping the closing on the leader (at
         its present speed) would need more than the comfortable deceleration
@@ -115,9 +109,8 @@ class ImprovedApfPlanner:
         return not comfortable_stop_suffices(gap, ego.speed_mps, float(obs.vx_mps[leader]), sp)
 
     def _decide(self, state: DecisionState, obs: ObstacleArrays, snap: Snapshot
-                ) -> tuple[DecisionState, int | None, LaneSpacing, ObstacleTerms]:
-        """One step of the LC/LK decision, with the candidate lane, its spacing test and the
-        obstacle terms it was taken on."""
+                ) -> tuple[DecisionState, int | None, LaneSpacing]:
+        """One step of the LC/LK decision, with the candidate lane and its spacing test."""
         road, ego, v_d = snap.road, snap.ego, snap.desired_speed_mps
         lane = candidate_lane(state, snap.home_lane, road.n_lanes)
         spacing = self._spacing(obs, lane, snap)
@@ -126,32 +119,33 @@ class ImprovedApfPlanner:
                 and spacing.feasible and not gains_time(obs, state.lane, lane, road, ego.x_m, v_d,
                                                          self._p.safety):
             spacing = dataclasses.replace(spacing, feasible=False)    # MOBIL's incentive criterion
-        now = self._terms_now(obs, snap, spacing.s_steer_m)
         leader = self._leader(obs, state.lane, snap)
         in_range = near = False
         if leader is not None:
-            d = float(now.d_m[0, leader])
-            in_range = d <= float(now.r_m[0, leader])                                # eq (44): d <= r
+            evx, evy = ego.earth_velocity
+            d, r = self._model.range_now(obs, leader, spacing.s_steer_m, ego.x_m, ego.y_m, evx, evy)
+            in_range = d <= r                                                        # eq (44): d <= r
             in_range = in_range or self._beyond_comfort(obs, leader, snap)
             near = d <= self._release_range_m(float(obs.vx_mps[leader]), v_d)
         _, half_w = half_extents(ego.yaw_rad, self._p.vehicle.length_m, self._p.vehicle.width_m)
         in_lane = road.inside_lane(state.lane, ego.y_m, float(half_w))
         new = next_state(state, DecisionInputs(snap.home_lane, lane, spacing.feasible, in_range, near,
                                                bool(in_lane)))
-        return new, lane, spacing, now
+        return new, lane, spacing
 
     def plan(self, snap: Snapshot) -> Plan:
         """The reference path, target speed and mode for one snapshot."""
         p, road, v_d = self._p, snap.road, snap.desired_speed_mps
         obs = ObstacleArrays.of_snapshot(snap)
         state = self._state or DecisionState(LK, road.lane_of(snap.ego.y_m))
-        new, lane, spacing, now = self._decide(state, obs, snap)
+        new, lane, spacing = self._decide(state, obs, snap)
         self._state = new
         new_lane = candidate_lane(new, snap.home_lane, road.n_lanes)
         if new_lane != lane:                                  # S_steer of the new candidate lane
             spacing = self._spacing(obs, new_lane, snap)
-            now = self._terms_now(obs, snap, spacing.s_steer_m)
-        field = ImprovedField(self._model, road, obs, road.lane_centre_m(new.lane), v_d, spacing.s_steer_m)
+        ego = snap.ego
+        field = ImprovedField(self._model, road, obs, road.lane_centre_m(new.lane), v_d, spacing.s_steer_m,
+                              (ego.x_m, ego.y_m, *ego.earth_velocity))
         leader = self._leader(obs, new.lane, snap)
         leader_vx = float(obs.vx_mps[leader]) if leader is not None else v_d
         target = target_speed_mps(new, leader_vx, v_d)                  # eq (44)
@@ -189,7 +183,7 @@ class ImprovedApfPlanner:
             if cap < target:                                  # the footprint cap (paper's form off)
                 target = cap
                 path, t = self._path(field, snap, target, limits, goal_y)
-        debug = dataclasses.replace(self._debug(field, now, snap, leader, spacing, new, cap), speed=speed_rec,
+        debug = dataclasses.replace(self._debug(field, field.terms_now, snap, leader, spacing, new, cap), speed=speed_rec,
                                     path_ay_max_mps2=limits.ay_max_mps2,
                                     lateral_need_mps2=ay_need if math.isfinite(ay_need) else math.nan)
         return Plan(path.x_m, path.y_m, path.yaw_rad, target, new.mode, new.lane, debug)
@@ -241,27 +235,29 @@ class ImprovedApfPlanner:
                spacing: LaneSpacing, state: DecisionState, cap_mps: float) -> PlanDebug:
         """The force breakdown at the ego and the decision's quantities."""
         ego, apf = snap.ego, self._p.apf
-        v_in = float(now.v_rel_in_range_mps()[0])
+        d, r = now.d_m[0].tolist(), now.r_m[0].tolist()
+        inside = [j for j in range(len(d)) if d[j] < r[j]]               # now.in_range[0]
+        v_rel = now.v_rel_mps[0].tolist()
+        v_in = max([v_rel[j] for j in inside], default=0.0)             # |v| of (31)
         gain = attraction.attraction_gain(apf, v_in)
         goal_x = ego.x_m + attraction.goal_ahead_m(apf, snap.desired_speed_mps)
         goal_y = snap.road.lane_centre_m(state.lane)
         att_x, att_y = attraction.attraction(ego.x_m, ego.y_m, goal_x, goal_y, gain)
         road_y = field.road_force_y(ego.y_m)
         rep_x, rep_y = float(now.fx_n.sum()), float(now.fy_n.sum())
-        inside = np.flatnonzero(now.d_m[0] < now.r_m[0])                 # now.in_range[0]
-        threat = int(inside[np.argmin(now.d_m[0, inside])]) if inside.size else None
+        threat = min(inside, key=d.__getitem__) if inside else None       # the nearest in range
         focus = leader if state.following else threat  # the vehicle followed, else the nearest threat
         nan = math.nan
         return PlanDebug(
-            focus=focus, focus_range_m=float(now.r_m[0, focus]) if focus is not None else nan,
+            focus=focus, focus_range_m=r[focus] if focus is not None else nan,
             following=state.following,
             f_road_y_n=road_y, f_att_x_n=att_x, f_att_y_n=att_y, f_rep_x_n=rep_x, f_rep_y_n=rep_y,
             f_x_n=att_x + rep_x, f_y_n=att_y + rep_y + road_y,
-            threat_range_m=float(now.r_m[0, threat]) if threat is not None else nan,
-            threat_distance_m=float(now.d_m[0, threat]) if threat is not None else nan,
+            threat_range_m=r[threat] if threat is not None else nan,
+            threat_distance_m=d[threat] if threat is not None else nan,
             threat_level=float(now.threat[0, threat]) if threat is not None else nan,
-            leader_distance_m=float(now.d_m[0, leader]) if leader is not None else nan,
-            leader_range_m=float(now.r_m[0, leader]) if leader is not None else nan,
+            leader_distance_m=d[leader] if leader is not None else nan,
+            leader_range_m=r[leader] if leader is not None else nan,
             s_brake_m=float(now.s_brake_m[0, leader]) if leader is not None else nan,
             s_steer_m=spacing.s_steer_m, s_r_m=spacing.s_r_m, s_f_m=spacing.s_f_m,
             lc_feasible=spacing.feasible, speed_cap_mps=cap_mps)

@@ -6,6 +6,7 @@ both lanes). Positions are centres, velocities earth-frame, the prediction const
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -58,22 +59,24 @@ class ObstacleArrays:
         t = t_s[:, None]
         return self.x_m + self.vx_mps * t, self.y_m + self.vy_mps * t
 
-    def in_lane(self, lane: int, road: Road) -> np.ndarray:
-        """Mask of the obstacles whose footprint overlaps the lane laterally."""
-        return road.overlaps_lane(lane, self.y_m, self.half_y_m)
-
     def neighbours(self, lane: int, road: Road, x_m: float) -> tuple[int | None, int | None]:
         """Indices of the nearest obstacle of the lane ahead of X (centre strictly ahead: F) and
-        the nearest at or behind it (R); None where there is none. Remembered per (lane, road, X):
-        a planner step asks for the same lane several times."""
+        the nearest at or behind it (R); None where there is none; the first of equals. Remembered
+        per (lane, road, X): a planner step asks for the same lane several times. A loop over the
+        few obstacles: cheaper than numpy's calls at this size."""
         key = (lane, road, x_m)
         if key not in self._neighbours:
-            mask = self.in_lane(lane, road)
-            dx = self.x_m - x_m
-            ahead = mask & (dx > 0.0)
-            behind = mask & (dx <= 0.0)
-            front = int(np.where(ahead, dx, np.inf).argmin()) if ahead.any() else None
-            rear = int(np.where(behind, dx, -np.inf).argmax()) if behind.any() else None
+            front = rear = None
+            gap_front, gap_rear = math.inf, -math.inf
+            overlaps = road.overlaps_lane
+            for i, (x, y, half_y) in enumerate(zip(self.x_m.tolist(), self.y_m.tolist(), self.half_y_m.tolist())):
+                if overlaps(lane, y, half_y):
+                    dx = x - x_m
+                    if dx > 0.0:
+                        if dx < gap_front:
+                            front, gap_front = i, dx
+                    elif dx > gap_rear:
+                        rear, gap_rear = i, dx
             self._neighbours[key] = front, rear
         return self._neighbours[key]
 
@@ -115,14 +118,23 @@ def intruding_ahead(obs: ObstacleArrays, ego_x_m: float, ego_y_m: float, ego_vx_
     """Mask of the obstacles ahead, not overlapping the ego laterally now, whose constant-velocity
     lateral motion relative to the ego brings their box into the ego's lateral band within
     ``horizon_s`` and before the ego, closing at its present speed, has passed them (a cut-in
-    seen as it starts, before the planned footprint reaches it)."""
+    seen as it starts, before the planned footprint reaches it). A loop: most obstacles drop out
+    at the first test."""
     ehx, ehy = half_extents(ego_yaw_rad, ego_length_m, ego_width_m)
-    gap_x = bumper_gaps_m(obs, ego_x_m, ego_yaw_rad, ego_length_m, ego_width_m)
-    dy = obs.y_m - ego_y_m
-    lat_gap = np.abs(dy) - (ehy + obs.half_y_m)
-    lat_closing = -np.sign(dy) * (obs.vy_mps - ego_vy_mps)
-    lon_closing = ego_vx_mps - obs.vx_mps
-    with np.errstate(divide="ignore", invalid="ignore"):
-        t_lat = np.where(lat_closing > 0.0, lat_gap / lat_closing, np.inf)
-        t_passed = np.where(lon_closing > 0.0, (gap_x + 2.0 * (ehx + obs.half_x_m)) / lon_closing, np.inf)
-    return (obs.x_m > ego_x_m) & (lat_gap > 0.0) & (t_lat <= np.minimum(horizon_s, t_passed))
+    ehx, ehy = float(ehx), float(ehy)
+    gaps_x = bumper_gaps_m(obs, ego_x_m, ego_yaw_rad, ego_length_m, ego_width_m).tolist()
+    mask = np.zeros(obs.n, dtype=bool)
+    for j, (x, y, vx, vy, half_x, half_y) in enumerate(zip(
+            obs.x_m.tolist(), obs.y_m.tolist(), obs.vx_mps.tolist(), obs.vy_mps.tolist(),
+            obs.half_x_m.tolist(), obs.half_y_m.tolist())):
+        dy = y - ego_y_m
+        lat_gap = abs(dy) - (ehy + half_y)
+        if not (x > ego_x_m and lat_gap > 0.0):
+            continue
+        lat_closing = -(vy - ego_vy_mps) if dy > 0.0 else (vy - ego_vy_mps if dy < 0.0 else 0.0)
+        if not lat_closing > 0.0:
+            continue
+        lon_closing = ego_vx_mps - vx
+        t_passed = (gaps_x[j] + 2.0 * (ehx + half_x)) / lon_closing if lon_closing > 0.0 else math.inf
+        mask[j] = lat_gap / lat_closing <= min(horizon_s, t_passed)
+    return mask

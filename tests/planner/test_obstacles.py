@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from sumo_apf.planner.obstacles import ObstacleArrays, touched_ahead
+from sumo_apf.planner.obstacles import ObstacleArrays, intruding_ahead, touched_ahead
 from sumo_apf.snapshot import Obstacle, Road
 
 ROAD = Road()
@@ -14,8 +14,19 @@ def car(x_m, y_m, vx_mps=10.0):
 
 def test_lane_membership_by_footprint_overlap():
     o = ObstacleArrays.of((car(0.0, -1.875), car(0.0, 1.875), car(0.0, 0.5), car(0.0, -0.95)))
-    assert o.in_lane(0, ROAD).tolist() == [True, False, True, True]
-    assert o.in_lane(1, ROAD).tolist() == [False, True, True, False]
+    assert ROAD.overlaps_lane(0, o.y_m, o.half_y_m).tolist() == [True, False, True, True]
+    assert ROAD.overlaps_lane(1, o.y_m, o.half_y_m).tolist() == [False, True, True, False]
+
+
+def test_a_car_straddling_the_marking_is_a_neighbour_in_both_lanes():
+    o = ObstacleArrays.of((car(12.0, 0.5), car(20.0, -1.875), car(25.0, 1.875), car(-3.0, 0.5)))
+    assert o.neighbours(0, ROAD, 0.0) == (0, 3) and o.neighbours(1, ROAD, 0.0) == (0, 3)
+    assert o.neighbours(0, ROAD, 15.0) == (1, 0) and o.neighbours(1, ROAD, 15.0) == (2, 0)
+
+
+def test_the_first_of_two_equally_near_neighbours_counts():
+    o = ObstacleArrays.of((car(10.0, -1.875), car(10.0, -1.875), car(-4.0, -1.875), car(-4.0, -1.875)))
+    assert o.neighbours(0, ROAD, 0.0) == (0, 2)
 
 
 def test_empty_snapshot_gives_empty_arrays():
@@ -48,3 +59,24 @@ def test_touched_ahead_only_where_the_footprints_meet():
     assert touched_ahead(far_ahead, x, straight, yaw, t, 4.5, 1.8).tolist() == [False]
     assert touched_ahead(beside, x, straight, yaw, t, 4.5, 1.8).tolist() == [False]
     assert touched_ahead(behind, x, straight, yaw, t, 4.5, 1.8).tolist() == [False]
+
+
+def cutting_in(x_m=20.0, y_m=3.5, vx_mps=10.0, vy_mps=-1.0):
+    return Obstacle("c", x_m, y_m, vx_mps, vy_mps, 4.5, 1.8, 1270.0)
+
+
+def intruding(obstacle, horizon_s=3.0, ego_vx_mps=20.0):
+    return intruding_ahead(ObstacleArrays.of((obstacle,)), 0.0, 0.0, ego_vx_mps, 0.0, 0.0, 4.5, 1.8,
+                           horizon_s).tolist() == [True]
+
+
+def test_a_cut_in_is_seen_while_it_reaches_the_band_before_the_ego_has_passed():
+    # lateral gap 3.5 - (0.9 + 0.9) = 1.7 m at 1 m/s: in the band after 1.7 s; the ego, closing at
+    # 10 m/s on a bumper gap of 20 - 2.25 - 2.25 = 15.5 m, has passed after (15.5 + 9) / 10 = 2.45 s
+    assert intruding(cutting_in())
+    assert not intruding(cutting_in(), horizon_s=1.5)              # 1.7 s is beyond the horizon
+    assert not intruding(cutting_in(x_m=10.0))                     # passed after 1.45 s
+    assert intruding(cutting_in(x_m=10.0), ego_vx_mps=10.0)        # not closing: never passed
+    assert not intruding(cutting_in(vy_mps=1.0))                   # moving away
+    assert not intruding(cutting_in(x_m=-10.0))                    # behind
+    assert not intruding(cutting_in(y_m=1.0))                      # overlapping the band already

@@ -61,10 +61,26 @@ def test_terms_broadcast_over_points_and_obstacles_and_predict_at_constant_veloc
 
 
 def test_field_local_part_is_road_plus_attraction():
-    field = ImprovedField(MODEL, ROAD, ObstacleArrays.of(()), 1.875, 20.0, 0.0)
+    field = ImprovedField(MODEL, ROAD, ObstacleArrays.of(()), 1.875, 20.0, 0.0, (0.0, -1.875, 20.0, 0.0))
     fx, fy = field.local_force(10.0, -1.875, 0.0)
     assert (fx, fy) == pytest.approx((8 * 40.0, 8 * 3.75 + road_force_y(-1.875, ROAD, P.apf)))
     fx_in, _ = field.local_force(10.0, -1.875, 10.0)  # eq (31) inside a range, |v| = 10 m/s
     assert fx_in == pytest.approx(8.5 * 40.0)
     zero = field.obstacle_force(np.zeros(4), np.zeros(4), np.zeros(4), np.zeros(4), np.arange(4.0))
     assert all(np.array_equal(z, np.zeros(4)) for z in zero)
+
+
+def test_the_terms_now_are_those_of_the_ego_alone_whether_or_not_a_path_was_evaluated():
+    obs = ObstacleArrays.of((ob(37.0), ob(-12.0, y_m=1.875), ob(8.0, y_m=1.875)))
+    ego_now = (0.0, -1.5, 20.0, 0.4)
+    alone = MODEL.terms(obs, 12.0, [0.0], [-1.5], [20.0], [0.4], [0.0])
+    field = ImprovedField(MODEL, ROAD, obs, 1.875, 20.0, 12.0, ego_now)
+    t = np.arange(4) * 0.05
+    field.obstacle_force(20.0 * t, np.full(4, -1.5), np.full(4, 20.0), np.zeros(4), t)
+    with_path = field.terms_now
+    lazily = ImprovedField(MODEL, ROAD, obs, 1.875, 20.0, 12.0, ego_now).terms_now
+    for name in ("d_m", "v_rel_mps", "s_brake_m", "r_m", "threat", "fx_n", "fy_n"):
+        assert np.array_equal(getattr(with_path, name), getattr(alone, name)), name
+        assert np.array_equal(getattr(lazily, name), getattr(alone, name)), name
+    for j in range(obs.n):  # the decision's leader alone: the same d and r
+        assert MODEL.range_now(obs, j, 12.0, *ego_now) == (alone.d_m[0, j], alone.r_m[0, j])
