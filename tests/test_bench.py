@@ -10,7 +10,7 @@ REQUIRED_FIGURES = {
     "mpc_solve_ms_p99", "mpc_solved_fraction", "fuzzy_surrogate_us", "fuzzy_skfuzzy_us",
     "fuzzy_speedup", "fuzzy_max_abs_error", "sweep_speedup_2_workers"}
 SECOND_ROUND_FIGURES = {
-    "closed_loop_over_bare_sumo_300", "closed_loop_over_bare_sumo_1200", "startup_s",
+    "closed_loop_over_bare_sumo_300", "closed_loop_over_bare_sumo_1200", "startup_s", "startup_import_floor_s",
     "episodes_per_hour_per_core", "catalogue_cases_per_s", "long_episode_over_sumo_ego",
     "profile_stack_us", "profile_stack_300_us", "sumo_step_all_us", "sumo_step_no_sublane_us",
     "sumo_step_no_ssm_us", "sumo_step_no_subscription_us", "sumo_step_none_us"}

@@ -159,20 +159,36 @@ def _clean_env() -> dict[str, str]:
     return {k: v for k, v in os.environ.items() if k not in drop}
 
 
+def _launch_to_print_s(code: str, args: list[str]) -> float:
+    """Seconds from launching ``python -c code args`` to the wall clock it prints last."""
+    t0 = time.time()
+    out = subprocess.run([sys.executable, "-c", code, *args], check=True, capture_output=True,
+                         text=True, env=_clean_env())
+    return float(out.stdout.strip().splitlines()[-1]) - t0
+
+
+#: A child process that only imports what the first step cannot do without (SUMO and OSQP).
+_IMPORT_FLOOR_PROBE = "import time, libsumo, osqp; print(time.time())"
+
+
 def startup_rows(size: BenchSize) -> list[tuple]:
     """Seconds from launching ``sumo-apf scenario`` (the interpreter included) to the end of
-    SUMO's first step: imports, the scenario, SUMO's start, the traffic, the first step."""
-    times = []
+    SUMO's first step: imports, the scenario, SUMO's start, the traffic, the first step; and the
+    floor under it: a new process that imports libsumo and OSQP only."""
+    times: dict[str, list[float]] = {"startup": [], "floor": []}
     with tempfile.TemporaryDirectory() as tmp:
         args = _scenario_args(BENCH_SCENARIO, Path(tmp) / "out", {})
         for k in range(size.process_repeats + 1):           # the first one warms the caches
-            t0 = time.time()
-            out = subprocess.run([sys.executable, "-c", _FIRST_STEP_PROBE, *args], check=True,
-                                 capture_output=True, text=True, env=_clean_env())
+            startup = _launch_to_print_s(_FIRST_STEP_PROBE, args)
+            floor = _launch_to_print_s(_IMPORT_FLOOR_PROBE, [])
             if k > 0:
-                times.append(float(out.stdout.strip().splitlines()[-1]) - t0)
-    return [("startup_s", statistics.median(times), "s",
-             f"median of {len(times)} new processes, sumo-apf scenario to SUMO's first step")]
+                times["startup"].append(startup)
+                times["floor"].append(floor)
+    n = len(times["startup"])
+    return [("startup_s", statistics.median(times["startup"]), "s",
+             f"median of {n} new processes, sumo-apf scenario to SUMO's first step"),
+            ("startup_import_floor_s", statistics.median(times["floor"]), "s",
+             f"median of {n} new processes that only import libsumo and osqp")]
 
 
 def long_episode_rows(size: BenchSize) -> list[tuple]:

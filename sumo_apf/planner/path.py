@@ -192,11 +192,12 @@ def roll_out(field: Field, ego: EgoState, speeds_mps: np.ndarray, dt_s: float,
     zero = [0.0] * (n + 1)
     xs, ys, vxs, vys = _integrate(field, setup, _ObstacleForces(zero, zero, zero))
     for _ in range(OBSTACLE_PASSES):
-        fx, fy, coupling = field.obstacle_force(np.array(xs), np.array(ys), np.array(vxs), np.array(vys), t)
+        x, y, vx, vy = np.array((xs, ys, vxs, vys))
+        fx, fy, coupling = field.obstacle_force(x, y, vx, vy, t)
         if not (fx.any() or fy.any() or coupling.any()):
             break
         xs, ys, vxs, vys = _integrate(field, setup, _ObstacleForces(fx.tolist(), fy.tolist(), coupling.tolist()))
-    vx, vy = np.array(vxs), np.array(vys)
+    x, y, vx, vy = np.array((xs, ys, vxs, vys))
     yaw = np.where(np.hypot(vx, vy) > 0.0, np.arctan2(vy, vx), ego.yaw_rad)
     yaw[0] = ego.yaw_rad
-    return Path(np.array(xs), np.array(ys), yaw, vx, vy)
+    return Path(x, y, yaw, vx, vy)
