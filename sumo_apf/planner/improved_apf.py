@@ -44,8 +44,8 @@ from sumo_apf.planner.decision import (
 from sumo_apf.planner.lane_check import NO_LANE, LaneSpacing, gains_time, lane_spacing
 from sumo_apf.planner.obstacles import ObstacleArrays, bumper_gaps_m, lateral_overlap, touched_ahead
 from sumo_apf.planner.path import PathLimits, drivable_band_m, roll_out, speed_profile
-from sumo_apf.planner.plan import LC, LK, Plan, PlanDebug
-from sumo_apf.planner.resultant import ImprovedField, ObstacleModel, ObstacleTerms
+from sumo_apf.planner.plan import LC, LK, Plan, PlanDebug, SpeedRecord
+from sumo_apf.planner.resultant import ImprovedField, ObstacleModel
 from sumo_apf.planner.safety_distance import braking_distance_m
 from sumo_apf.planner.speed_reference import Lead, SpeedReference, comfortable_stop_suffices, ego_centre_x_m, path_leads
 from sumo_apf.snapshot import Snapshot
@@ -183,9 +183,8 @@ class ImprovedApfPlanner:
             if cap < target:                                  # the footprint cap (paper's form off)
                 target = cap
                 path, t = self._path(field, snap, target, limits, goal_y)
-        debug = dataclasses.replace(self._debug(field, field.terms_now, snap, leader, spacing, new, cap), speed=speed_rec,
-                                    path_ay_max_mps2=limits.ay_max_mps2,
-                                    lateral_need_mps2=ay_need if math.isfinite(ay_need) else math.nan)
+        debug = self._debug(field, snap, leader, spacing, new, cap, speed_rec, limits.ay_max_mps2,
+                            ay_need if math.isfinite(ay_need) else math.nan)
         return Plan(path.x_m, path.y_m, path.yaw_rad, target, new.mode, new.lane, debug)
 
     def _lateral_need_mps2(self, obs: ObstacleArrays, gaps_m: np.ndarray, snap: Snapshot,
@@ -231,10 +230,12 @@ class ImprovedApfPlanner:
         path = roll_out(field, ego, speeds, self._dt, band, limits, goal_y_m)
         return path, self._t_s
 
-    def _debug(self, field: ImprovedField, now: ObstacleTerms, snap: Snapshot, leader: int | None,
-               spacing: LaneSpacing, state: DecisionState, cap_mps: float) -> PlanDebug:
-        """The force breakdown at the ego and the decision's quantities."""
-        ego, apf = snap.ego, self._p.apf
+    def _debug(self, field: ImprovedField, snap: Snapshot, leader: int | None, spacing: LaneSpacing,
+               state: DecisionState, cap_mps: float, speed: SpeedRecord | None, path_ay_max_mps2: float,
+               lateral_need_mps2: float) -> PlanDebug:
+        """The force breakdown at the ego (the field's terms now), the decision's quantities, the
+        longitudinal layers' record and the path's lateral bound and need."""
+        ego, apf, now = snap.ego, self._p.apf, field.terms_now
         d, r = now.d_m[0].tolist(), now.r_m[0].tolist()
         inside = [j for j in range(len(d)) if d[j] < r[j]]               # now.in_range[0]
         v_rel = now.v_rel_mps[0].tolist()
@@ -260,4 +261,5 @@ class ImprovedApfPlanner:
             leader_range_m=r[leader] if leader is not None else nan,
             s_brake_m=float(now.s_brake_m[0, leader]) if leader is not None else nan,
             s_steer_m=spacing.s_steer_m, s_r_m=spacing.s_r_m, s_f_m=spacing.s_f_m,
-            lc_feasible=spacing.feasible, speed_cap_mps=cap_mps)
+            lc_feasible=spacing.feasible, speed_cap_mps=cap_mps, path_ay_max_mps2=path_ay_max_mps2,
+            lateral_need_mps2=lateral_need_mps2, speed=speed)

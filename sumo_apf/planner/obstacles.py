@@ -120,21 +120,21 @@ def intruding_ahead(obs: ObstacleArrays, ego_x_m: float, ego_y_m: float, ego_vx_
     ``horizon_s`` and before the ego, closing at its present speed, has passed them (a cut-in
     seen as it starts, before the planned footprint reaches it). A loop: most obstacles drop out
     at the first test."""
-    ehx, ehy = half_extents(ego_yaw_rad, ego_length_m, ego_width_m)
-    ehx, ehy = float(ehx), float(ehy)
+    half_x, half_y = half_extents(ego_yaw_rad, ego_length_m, ego_width_m)
+    ehx, ehy = float(half_x), float(half_y)
     gaps_x = bumper_gaps_m(obs, ego_x_m, ego_yaw_rad, ego_length_m, ego_width_m).tolist()
     mask = np.zeros(obs.n, dtype=bool)
-    for j, (x, y, vx, vy, half_x, half_y) in enumerate(zip(
+    for j, (x, y, vx, vy, ohx, ohy) in enumerate(zip(
             obs.x_m.tolist(), obs.y_m.tolist(), obs.vx_mps.tolist(), obs.vy_mps.tolist(),
             obs.half_x_m.tolist(), obs.half_y_m.tolist())):
         dy = y - ego_y_m
-        lat_gap = abs(dy) - (ehy + half_y)
+        lat_gap = abs(dy) - (ehy + ohy)
         if not (x > ego_x_m and lat_gap > 0.0):
             continue
         lat_closing = -(vy - ego_vy_mps) if dy > 0.0 else (vy - ego_vy_mps if dy < 0.0 else 0.0)
         if not lat_closing > 0.0:
             continue
         lon_closing = ego_vx_mps - vx
-        t_passed = (gaps_x[j] + 2.0 * (ehx + half_x)) / lon_closing if lon_closing > 0.0 else math.inf
+        t_passed = (gaps_x[j] + 2.0 * (ehx + ohx)) / lon_closing if lon_closing > 0.0 else math.inf
         mask[j] = lat_gap / lat_closing <= min(horizon_s, t_passed)
     return mask
