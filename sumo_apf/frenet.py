@@ -120,6 +120,10 @@ class ReferenceLine:
         """Network (x, y) of Frenet points (inverse of :meth:`frenet`)."""
         s = np.asarray(s_m, dtype=float)
         d = np.asarray(d_m, dtype=float)
+        if self.straight:                                       # one segment: the same numbers,
+            (ax, ay), (ux, uy) = self.points[0], self.seg_dir[0]  # fewer array operations
+            t = s - self.s_vertex[0]
+            return ax + t * ux - d * uy, ay + t * uy + d * ux
         j = self._segment(s)
         ux, uy = self.seg_dir[j, 0], self.seg_dir[j, 1]
         t = s - self.s_vertex[j]
@@ -127,7 +131,10 @@ class ReferenceLine:
 
     def heading(self, s_m) -> np.ndarray:
         """theta(s): the line's heading (rad, mathematical, unwrapped along the line)."""
-        return np.interp(np.asarray(s_m, dtype=float), self.s_vertex, self.vertex_heading)
+        s = np.asarray(s_m, dtype=float)
+        if self.straight:                                       # one heading (what interp gives)
+            return np.full(s.shape, self.vertex_heading[0])
+        return np.interp(s, self.s_vertex, self.vertex_heading)
 
     def curvature(self, s_m) -> np.ndarray:
         """kappa(s) (1/m, positive turning left): the heading's change across the window about s

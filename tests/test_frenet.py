@@ -43,6 +43,11 @@ def test_straight_line_shortcut_agrees_with_the_segment_search():
     s, d = one.frenet(30.0, 4.0)
     assert np.shape(s) == () and float(s) == pytest.approx(30.0 * 300.0 / math.hypot(300.0, 40.0)
                                                           + 4.0 * 40.0 / math.hypot(300.0, 40.0))
+    s_back, d_back = np.array([-20.0, 0.0, 100.0, 310.0]), np.array([2.0, 0.0, -3.5, 1.0])
+    for a, b in zip(one.xy(s_back, d_back), split.xy(s_back, d_back)):   # the inverse, both ways
+        np.testing.assert_allclose(a, b, rtol=0.0, atol=1e-9)
+    np.testing.assert_array_equal(one.heading(s_back), np.full(4, math.atan2(40.0, 300.0)))
+    assert np.shape(one.heading(30.0)) == () and np.shape(one.xy(30.0, 1.0)[0]) == ()
 
 
 def test_arc_coordinates_and_inverse():
