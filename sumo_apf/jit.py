@@ -1,0 +1,98 @@
+"""The compiled core's one switch: numba kernels, their per-user cache and the first run's compile.
+
+A kernel is a plain-Python function over floats, ints and float arrays, decorated with
+:func:`kernel` and its numba signature. numba compiles it to machine code the first time it is
+needed and keeps the result in a per-user cache directory, so later processes load it in
+milliseconds:
+
+- ``$SUMO_APF_NUMBA_CACHE`` if set, else ``$XDG_CACHE_HOME/sumo_apf/numba`` (``~/.cache/...``),
+  unless ``NUMBA_CACHE_DIR`` is already set (then numba's own setting wins). The package's folder is
+  never written, so a read-only site-packages works; numba writes each cache file under a temporary
+  name and renames it, so two workers (or Dask workers of one user) that start at once are safe.
+- :func:`compile_once` compiles every kernel by its signature the first time a process finds no
+  marker for this version of the kernels, and says so in one line on stderr. The marker's name holds
+  the package's and numba's versions and a hash of the kernels' sources.
+- ``NUMBA_DISABLE_JIT=1`` runs the same functions as plain Python: the reference for the tests
+  (``kernel.py_func`` is that function in any case) and for debugging. One code path.
+"""
+from __future__ import annotations
+
+import hashlib
+import inspect
+import os
+import sys
+import time
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+CACHE_ENV = "SUMO_APF_NUMBA_CACHE"
+
+
+def cache_dir() -> Path:
+    """Where the compiled kernels are kept (the module doc)."""
+    if os.environ.get("NUMBA_CACHE_DIR"):
+        return Path(os.environ["NUMBA_CACHE_DIR"])
+    if os.environ.get(CACHE_ENV):
+        return Path(os.environ[CACHE_ENV])
+    base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
+    return Path(base) / "sumo_apf" / "numba"
+
+
+os.environ.setdefault("NUMBA_CACHE_DIR", str(cache_dir()))
+
+import numba  # noqa: E402  (after NUMBA_CACHE_DIR: numba reads it when first imported)
+
+if not numba.config.CACHE_DIR:  # numba imported before this module: point its cache here too
+    numba.config.CACHE_DIR = os.environ["NUMBA_CACHE_DIR"]
+
+_KERNELS: list[tuple[Any, str]] = []  # (dispatcher, signature) of every kernel, in import order
+
+
+def kernel(signature: str) -> Callable[[Callable[..., Any]], Any]:
+    """Decorate a function as a kernel with its numba ``signature`` (e.g.
+    ``"float64(float64, float64[::1])"``): compiled lazily on its first call, or by
+    :func:`compile_once`, and cached (the module doc)."""
+    def wrap(fn: Callable[..., Any]) -> Any:
+        dispatcher = numba.njit(cache=True, nogil=True)(fn)
+        _KERNELS.append((dispatcher, signature))
+        return dispatcher
+    return wrap
+
+
+def jit_enabled() -> bool:
+    """False under ``NUMBA_DISABLE_JIT=1`` (the kernels run as plain Python)."""
+    return not numba.config.DISABLE_JIT
+
+
+def _stamp() -> str:
+    """The kernels' identity: package and numba versions and the kernels' sources."""
+    from sumo_apf import __version__
+    digest = hashlib.sha256()
+    for dispatcher, signature in _KERNELS:
+        digest.update(signature.encode())
+        digest.update(inspect.getsource(dispatcher.py_func).encode())
+    return f"{__version__}-numba{numba.__version__}-{digest.hexdigest()[:16]}"
+
+
+def compile_once() -> float:
+    """Compile every kernel imported so far, once per version of them (a marker in the cache
+    directory), with one line on stderr; returns the seconds it took (0: nothing to do)."""
+    if not jit_enabled() or not _KERNELS:
+        return 0.0
+    where = Path(numba.config.CACHE_DIR)
+    marker = where / f"compiled-{_stamp()}"
+    if marker.exists():
+        return 0.0
+    print(f"sumo-apf: compiling the numba kernels (once after install; kept in {where})",
+          file=sys.stderr, flush=True)
+    t0 = time.perf_counter()
+    for dispatcher, signature in _KERNELS:
+        dispatcher.compile(signature)
+    elapsed = time.perf_counter() - t0
+    try:
+        where.mkdir(parents=True, exist_ok=True)
+        marker.touch()
+    except OSError:  # an unwritable cache: numba compiles in memory each run, the run still works
+        pass
+    return elapsed
