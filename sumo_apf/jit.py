@@ -43,8 +43,9 @@ os.environ.setdefault("NUMBA_CACHE_DIR", str(cache_dir()))
 
 import numba  # noqa: E402  (after NUMBA_CACHE_DIR: numba reads it when first imported)
 
-if not numba.config.CACHE_DIR:  # numba imported before this module: point its cache here too
-    numba.config.CACHE_DIR = os.environ["NUMBA_CACHE_DIR"]
+_config: Any = numba.config  # numba's settings (read from the environment at its import)
+if not _config.CACHE_DIR:  # numba imported before this module: point its cache here too
+    _config.CACHE_DIR = os.environ["NUMBA_CACHE_DIR"]
 
 _KERNELS: list[tuple[Any, str]] = []  # (dispatcher, signature) of every kernel, in import order
 
@@ -62,7 +63,7 @@ def kernel(signature: str) -> Callable[[Callable[..., Any]], Any]:
 
 def jit_enabled() -> bool:
     """False under ``NUMBA_DISABLE_JIT=1`` (the kernels run as plain Python)."""
-    return not numba.config.DISABLE_JIT
+    return not _config.DISABLE_JIT
 
 
 def _stamp() -> str:
@@ -80,7 +81,7 @@ def compile_once() -> float:
     directory), with one line on stderr; returns the seconds it took (0: nothing to do)."""
     if not jit_enabled() or not _KERNELS:
         return 0.0
-    where = Path(numba.config.CACHE_DIR)
+    where = Path(_config.CACHE_DIR)
     marker = where / f"compiled-{_stamp()}"
     if marker.exists():
         return 0.0
