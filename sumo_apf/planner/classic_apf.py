@@ -28,7 +28,7 @@ import numpy as np
 from sumo_apf.params import ApfParams, Params
 from sumo_apf.planner import attraction
 from sumo_apf.planner.obstacles import CutInWatch, ObstacleArrays, bumper_gaps_m
-from sumo_apf.planner.path import PathLimits, drivable_band_m, roll_out, speed_profile
+from sumo_apf.planner.path import LocalField, PathLimits, drivable_band_m, roll_out, speed_profile
 from sumo_apf.planner.plan import LK, Plan, PlanDebug
 from sumo_apf.planner.repulsion import MIN_DISTANCE_M
 from sumo_apf.planner.speed_reference import Lead, SpeedReference, ego_centre_x_m, path_leads
@@ -61,12 +61,7 @@ class ClassicField:
         self._apf = apf
         self.obstacles = obs
         goal_ahead = attraction.goal_ahead_m(apf, desired_speed_mps)
-        k_att = apf.classic_k_att
-
-        def local_force(x_m: float, y_m: float, coupling: float) -> tuple[float, float]:
-            return attraction.attraction(x_m, y_m, x_m + goal_ahead, goal_y_m, k_att)  # eq (11)
-
-        self.local_force = local_force
+        self.local = LocalField((apf.classic_k_att, 0.0, goal_ahead, goal_y_m))  # eq (11), no road field
 
     def obstacle_force(self, x_m, y_m, vx_mps, vy_mps, t_s):
         """sum_i F_rep^i (12) at the path points (the obstacles predicted at constant velocity)."""
@@ -100,7 +95,7 @@ class ClassicApfPlanner:
         goal_y = road.lane_centre_m(snap.home_lane)
         obs = ObstacleArrays.of_snapshot(snap)
         field = ClassicField(p.apf, obs, goal_y, v_d)
-        att_x, att_y = field.local_force(ego.x_m, ego.y_m, 0.0)
+        att_x, att_y = field.local.force(ego.x_m, ego.y_m, 0.0)
         rep_x, rep_y, _ = field.obstacle_force([ego.x_m], [ego.y_m], [0.0], [0.0], [0.0])
         f_x = att_x + float(rep_x[0])
         att = math.hypot(att_x, att_y)

@@ -17,7 +17,8 @@ Documented choices:
   (0, theta] and [pi - theta, pi) would leave beta = 0 and pi (the straight rear-end) in no zone;
   they are read as closed. Where |v| = 0, beta is measured from the road direction (+X) instead.
 
-Vectorised: array arguments broadcast. Reference: the paper, Section III, "Influence range based on
+Scalar kernels (:mod:`sumo_apf.jit`): the obstacle terms' grid calls them per point and obstacle.
+Reference: the paper, Section III, "Influence range based on
 safety distance".
 """
 from __future__ import annotations
@@ -25,9 +26,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-import numpy as np
-
-from sumo_apf.params import ApfParams, VehicleParams
+from sumo_apf.jit import kernel
+from sumo_apf.params import VehicleParams
 
 
 def stability_factor_s2pm2(vehicle: VehicleParams) -> float:
@@ -51,35 +51,42 @@ class TurningRadius:
         """The constants of ``vehicle``."""
         return cls(vehicle.wheelbase_m, stability_factor_s2pm2(vehicle), math.radians(vehicle.delta_max_deg))
 
-    def radius_m(self, v_rel_mps):
-        """rho_0 = L (1 + K v^2) / delta_max at the relative speed v, eq (17)."""
-        return self.wheelbase_m * (1.0 + self.k_s2pm2 * np.square(v_rel_mps)) / self.delta_max_rad  # eq (17)
+    def radius_m(self, v_rel_mps: float) -> float:
+        """rho_0 at the relative speed v, eq (17)."""
+        return turning_radius_m(v_rel_mps, self.wheelbase_m, self.k_s2pm2, self.delta_max_rad)
 
 
-def min_turning_radius_m(v_rel_mps, vehicle: VehicleParams):
+@kernel("f8(f8, f8, f8, f8)")
+def turning_radius_m(v_rel_mps, wheelbase_m, k_s2pm2, delta_max_rad):
+    """rho_0 = L (1 + K v^2) / delta_max at the relative speed v, eq (17)."""
+    return wheelbase_m * (1.0 + k_s2pm2 * v_rel_mps * v_rel_mps) / delta_max_rad  # eq (17)
+
+
+def min_turning_radius_m(v_rel_mps: float, vehicle: VehicleParams) -> float:
     """rho_0 (17) of ``vehicle`` at the relative speed v (one-off: see :class:`TurningRadius`)."""
     return TurningRadius.of(vehicle).radius_m(v_rel_mps)
 
 
-def relative_angle_rad(dx_m, dy_m, rvx_mps, rvy_mps, v_rel_mps=None):
-    """beta in [0, pi] between relative velocity (rvx, rvy) and relative position (dx, dy);
-    from +X where the relative velocity is zero. ``v_rel_mps``: |(rvx, rvy)| if already known."""
-    moving = (np.hypot(rvx_mps, rvy_mps) if v_rel_mps is None else v_rel_mps) > 0.0
-    ux = np.where(moving, rvx_mps, 1.0)
-    uy = np.where(moving, rvy_mps, 0.0)
-    return np.abs(np.arctan2(ux * dy_m - uy * dx_m, ux * dx_m + uy * dy_m))
+@kernel("f8(f8, f8, f8, f8, f8)")
+def relative_angle_rad(dx_m, dy_m, rvx_mps, rvy_mps, v_rel_mps):
+    """beta in [0, pi] between relative velocity (rvx, rvy) and relative position (dx, dy); from +X
+    where the relative velocity ``v_rel_mps`` = |(rvx, rvy)| is zero."""
+    ux, uy = (rvx_mps, rvy_mps) if v_rel_mps > 0.0 else (1.0, 0.0)
+    return abs(math.atan2(ux * dy_m - uy * dx_m, ux * dx_m + uy * dy_m))
 
 
+@kernel("f8(f8, f8)")
 def influence_threshold_m(s_steer_m, s_brake_m):
     """r_max = S_steer + S_brake, eq (21)."""
     return s_steer_m + s_brake_m  # eq (21)
 
 
-def influence_range_m(d_m, beta_rad, s_brake_m, s_steer_m, rho0_m, apf: ApfParams):
-    """Influence range r of an obstacle at distance d and relative angle beta, eqs (19), (20), (22)."""
-    theta = math.radians(apf.crash_angle_deg)
-    zone_one = (beta_rad <= theta) | (beta_rad >= math.pi - theta)
-    r_one = s_brake_m + apf.k_b * rho0_m      # eq (19)
-    r_two = s_steer_m + apf.k_s * rho0_m      # eq (20)
-    within = d_m <= influence_threshold_m(s_steer_m, s_brake_m)
-    return np.where(within, np.where(zone_one, r_one, r_two), s_brake_m)  # eq (22)
+@kernel("f8(f8, f8, f8, f8, f8, f8, f8, f8)")
+def influence_range_m(d_m, beta_rad, s_brake_m, s_steer_m, rho0_m, crash_angle_rad, k_b, k_s):
+    """Influence range r of an obstacle at distance d and relative angle beta, eqs (19), (20), (22);
+    theta = ``crash_angle_rad``, k_b and k_s the range gains (Table 1)."""
+    if d_m > influence_threshold_m(s_steer_m, s_brake_m):
+        return s_brake_m                                                      # eq (22), beyond r_max
+    if beta_rad <= crash_angle_rad or beta_rad >= math.pi - crash_angle_rad:  # zone I
+        return s_brake_m + k_b * rho0_m                                       # eq (19)
+    return s_steer_m + k_s * rho0_m                                           # eq (20)

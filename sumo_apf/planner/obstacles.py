@@ -41,7 +41,7 @@ class ObstacleArrays:
         """The arrays of a tuple of obstacles."""
         rows = np.array([(o.x_m, o.y_m, o.vx_mps, o.vy_mps, o.yaw_rad, o.length_m, o.width_m, o.mass_kg)
                          for o in obstacles], dtype=float).reshape(len(obstacles), 8)
-        x, y, vx, vy, yaw, length, width, mass = rows.T
+        x, y, vx, vy, yaw, length, width, mass = np.ascontiguousarray(rows.T)  # contiguous columns (kernels)
         return cls(x, y, vx, vy, yaw, length, width, mass, *half_extents(yaw, length, width))
 
     @classmethod

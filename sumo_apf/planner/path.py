@@ -14,8 +14,9 @@ next roll-out from the same lateral velocity, and the lateral acceleration bound
 re-plans); index 0 is the ego's pose.
 
 The field has two parts (see :class:`Field`): one evaluated point by point in the roll-out (road and
-attraction: cheap, strongly Y-dependent), one vectorised over the whole horizon (the obstacles,
-predicted at constant velocity). The obstacle part is evaluated on the previous pass's path: a
+attraction: cheap, strongly Y-dependent; :class:`LocalField`), one over the whole horizon at once
+(the obstacles, predicted at constant velocity). Each pass is a kernel (:func:`integrate`,
+:mod:`sumo_apf.jit`). The obstacle part is evaluated on the previous pass's path: a
 first pass without it, then ``OBSTACLE_PASSES`` passes, each with the obstacle forces of the path
 of the pass before (a Picard iteration; skipped where no obstacle acts on the path).
 
@@ -33,24 +34,48 @@ from typing import NamedTuple, Protocol
 
 import numpy as np
 
+from sumo_apf.jit import kernel
 from sumo_apf.params import G_MPS2, Params
+from sumo_apf.planner.road_field import NO_ROAD, road_force_y_n
 from sumo_apf.snapshot import Road
 from sumo_apf.vehicle.state import EgoState
 
 OBSTACLE_PASSES = 1  # Picard passes of the obstacle forces (numerical method, not a tunable)
 
 
+class LocalField(NamedTuple):
+    """The point-wise part of a field: the attraction (k_attg, k_attv, the goal's distance ahead,
+    the goal's Y) of eqs (29)-(31) (the classic (11): k_attv = 0) and the road field's
+    :func:`~sumo_apf.planner.road_field.road_constants` (16) (:data:`NO_ROAD`: none)."""
+    attraction: tuple[float, float, float, float]
+    road: tuple[float, ...] = NO_ROAD[0]
+    markings_m: np.ndarray = NO_ROAD[1]
+
+    def force(self, x_m: float, y_m: float, coupling: float) -> tuple[float, float]:
+        """(F_x, F_y) at (x, y) with the coupling |v| of (31) (0: out of range)."""
+        return local_force_n(x_m, y_m, coupling, self.attraction, self.road, self.markings_m)
+
+
+@kernel("UniTuple(f8, 2)(f8, f8, f8, UniTuple(f8, 4), UniTuple(f8, 6), f8[::1])")
+def local_force_n(x_m, y_m, coupling, attraction, road, markings_m):
+    """F_att + F_road at (x, y), eqs (31), (16): the attraction towards the goal ahead of (x, y) on
+    its lane, with the gain k_attg + k_attv |v| (``coupling`` = |v|)."""
+    k_attg, k_attv, goal_ahead_m, goal_y_m = attraction
+    gain = k_attg + k_attv * coupling                                                  # eq (31)
+    return (gain * ((x_m + goal_ahead_m) - x_m),
+            gain * (goal_y_m - y_m) + road_force_y_n(y_m, road, markings_m))            # eqs (31), (16)
+
+
 class Field(Protocol):
     """A potential-field planner's force, in two parts."""
 
-    def local_force(self, x_m: float, y_m: float, coupling: float) -> tuple[float, float]:
-        """The point-wise part (road, attraction) at (x, y); ``coupling`` is the per-point value the
-        obstacle part hands over (the improved APF: the relative speed of eq (31))."""
+    local: LocalField  # the point-wise part (road, attraction)
 
     def obstacle_force(self, x_m: np.ndarray, y_m: np.ndarray, vx_mps: np.ndarray, vy_mps: np.ndarray,
                        t_s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """The obstacles' part at the path points (ego at (x, y) with velocity (vx, vy) at time t):
-        (F_x, F_y, coupling), each of shape (K,)."""
+        (F_x, F_y, coupling), each of shape (K,); the coupling is the per-point value the local
+        part takes (the improved APF: the relative speed of eq (31))."""
 
 
 @dataclass(frozen=True)
@@ -99,81 +124,56 @@ def speed_profile(v0_mps: float, target_mps: float, n: int, dt_s: float, accel_m
     return np.maximum(v0_mps - brake_mps2 * t, target_mps)
 
 
-def _stopping_speed(room_m: float, dv_mps: float, stop_steps: float) -> float:
+@kernel("f8(f8, f8, f8)")
+def stopping_speed_mps(room_m, dv_mps, stop_steps):
     """The largest speed n dv that stops within ``room_m`` decelerating dv per step:
     n (n + 1) / 2 dv dt <= room, with ``stop_steps`` = 2 / (dv dt)."""
     return dv_mps * math.floor(math.sqrt(0.25 + stop_steps * room_m) - 0.5) if room_m > 0.0 else 0.0
 
 
-class _RollOutSetup(NamedTuple):
-    """What every pass of one roll-out shares: the start (X, Y, Y_dot), the points' speeds, the
-    period, the drivable band, the heading bound (its sine), the lateral speed change per step,
-    the share of the obstacles' F_x and the lane-change floor's target lane centre (nan: none)."""
-    x0: float
-    y0: float
-    vy0: float
-    speeds: list[float]
-    dt_s: float
-    y_lo: float
-    y_hi: float
-    sin_max: float
-    dvy_max: float
-    fx_share: float
-    goal_y_m: float
-
-
-class _ObstacleForces(NamedTuple):
-    """The obstacles' forces at the points of the previous pass (held fixed in the next) and the
-    coupling of the local field to them."""
-    fx: list[float]
-    fy: list[float]
-    coupling: list[float]
-
-
-def _integrate(field: Field, setup: _RollOutSetup, forces: _ObstacleForces
-               ) -> tuple[list[float], list[float], list[float], list[float]]:
-    """One roll-out pass with fixed obstacle forces; returns x, y, vx, vy at points 0..n."""
-    x0, y0, vy0, speeds, dt_s, y_lo, y_hi, sin_max, dvy_max, fx_share, goal_y_m = setup
-    fx_obs, fy_obs, coupling = forces
+@kernel("UniTuple(f8[::1], 4)(UniTuple(f8, 4), UniTuple(f8, 6), f8[::1], f8, f8, f8, f8[::1], f8, f8, "
+        "f8, f8, f8, f8, f8, f8[::1], f8[::1], f8[::1])")
+def integrate(attraction, road, markings_m, x0_m, y0_m, vy0_mps, speeds_mps, dt_s, y_lo_m, y_hi_m, sin_max, dvy_max_mps,
+              fx_share, goal_y_m, fx_obs_n, fy_obs_n, coupling):
+    """One roll-out pass with fixed obstacle forces (``fx_obs``, ``fy_obs``, ``coupling`` per
+    point) from (X, Y, Y_dot) at the points' speeds, with the local field's ``attraction``,
+    ``road`` and ``markings_m`` (:class:`LocalField`): x, y, vx, vy at points 0..n. The band
+    [y_lo, y_hi], the heading bound's sine, the lateral speed change per step, the share of the
+    obstacles' F_x and the lane-change floor's target lane centre (nan: none) are the module doc's."""
+    n = speeds_mps.shape[0]
+    xs, ys, vxs, vys = np.empty(n), np.empty(n), np.empty(n), np.empty(n)
     floor = goal_y_m == goal_y_m
-    stop_steps = 2.0 / (dvy_max * dt_s) if dvy_max > 0.0 else math.inf  # 2 / (a dt^2)
-    local_force = field.local_force
-    x, y, vy = x0, y0, vy0
-    xs, ys, vys = [x], [y], [vy]
-    vxs = [math.sqrt(max(speeds[0] * speeds[0] - vy * vy, 0.0))]
-    for k in range(len(speeds) - 1):
-        fx, fy = local_force(x, y, coupling[k])
-        fx += fx_share * fx_obs[k]
-        fy += fy_obs[k]                                       # eq (32): the resultant at point k
-        v = 0.5 * (speeds[k] + speeds[k + 1])
+    stop_steps = 2.0 / (dvy_max_mps * dt_s) if dvy_max_mps > 0.0 else math.inf       # 2 / (a dt^2)
+    x, y, vy = x0_m, y0_m, vy0_mps
+    xs[0], ys[0], vys[0] = x, y, vy
+    vxs[0] = math.sqrt(max(speeds_mps[0] * speeds_mps[0] - vy * vy, 0.0))
+    for k in range(n - 1):
+        fx, fy = local_force_n(x, y, coupling[k], attraction, road, markings_m)
+        fx += fx_share * fx_obs_n[k]
+        fy += fy_obs_n[k]                                     # eq (32): the resultant at point k
+        v = 0.5 * (speeds_mps[k] + speeds_mps[k + 1])
         f = math.hypot(fx, fy)
         vy_cap = v * sin_max                                  # heading bound
         vy_want = v * fy / f if f > 0.0 else 0.0
         if floor:                                             # lane change: never slower than the
             dy = goal_y_m - y                                 # braking curve onto the lane centre
-            vy_floor = min(_stopping_speed(abs(dy), dvy_max, stop_steps), vy_cap)
+            vy_floor = min(stopping_speed_mps(abs(dy), dvy_max_mps, stop_steps), vy_cap)
             vy_want = max(vy_want, vy_floor) if dy > 0.0 else min(vy_want, -vy_floor)
-        vy_want = vy_cap if vy_want > vy_cap else (-vy_cap if vy_want < -vy_cap else vy_want)
+        vy_want = min(max(vy_want, -vy_cap), vy_cap)
         if vy_want > 0.0:                                     # stop before the band's edge ahead
-            vy_hi = _stopping_speed(y_hi - y, dvy_max, stop_steps)
-            vy_want = vy_hi if vy_want > vy_hi else vy_want
+            vy_want = min(vy_want, stopping_speed_mps(y_hi_m - y, dvy_max_mps, stop_steps))
         elif vy_want < 0.0:
-            vy_lo = -_stopping_speed(y - y_lo, dvy_max, stop_steps)
-            vy_want = vy_lo if vy_want < vy_lo else vy_want
-        lo, hi = vy - dvy_max, vy + dvy_max                   # lateral acceleration bound
-        vy = hi if vy_want > hi else (lo if vy_want < lo else vy_want)
-        vy = v if vy > v else (-v if vy < -v else vy)
+            vy_want = max(vy_want, -stopping_speed_mps(y - y_lo_m, dvy_max_mps, stop_steps))
+        vy = min(max(vy_want, vy - dvy_max_mps), vy + dvy_max_mps)   # lateral acceleration bound
+        vy = min(max(vy, -v), v)
         vx2 = v * v - vy * vy
         vx = math.sqrt(vx2) if vx2 > 0.0 else 0.0
         y_new = y + vy * dt_s
-        if not y_lo <= y_new <= y_hi:                         # keep the footprint on the road
-            y_new = y_hi if y_new > y_hi else y_lo
+        if not y_lo_m <= y_new <= y_hi_m:                     # keep the footprint on the road
+            y_new = y_hi_m if y_new > y_hi_m else y_lo_m
             vy = (y_new - y) / dt_s
         x, y = x + vx * dt_s, y_new
-        xs.append(x)
-        ys.append(y)
-        vxs.append(vx)
-        vys.append(vy)
+        xs[k + 1], ys[k + 1], vxs[k + 1], vys[k + 1] = x, y, vx, vy
     return xs, ys, vxs, vys
 
 
@@ -185,19 +185,17 @@ def roll_out(field: Field, ego: EgoState, speeds_mps: np.ndarray, dt_s: float,
     ``limits.lateral_floor``; nan: none)."""
     n = speeds_mps.shape[0] - 1
     t = np.arange(n + 1) * dt_s
-    setup = _RollOutSetup(ego.x_m, ego.y_m, ego.earth_velocity[1], speeds_mps.tolist(), dt_s,
-                          band_m[0], band_m[1], math.sin(limits.heading_max_rad), limits.ay_max_mps2 * dt_s,
-                          limits.fx_obstacle_share,
-                          lane_change_to_y_m if limits.lateral_floor else math.nan)
-    zero = [0.0] * (n + 1)
-    xs, ys, vxs, vys = _integrate(field, setup, _ObstacleForces(zero, zero, zero))
+    speeds = np.ascontiguousarray(speeds_mps, dtype=float)
+    setup = (*field.local, ego.x_m, ego.y_m, ego.earth_velocity[1], speeds, dt_s, band_m[0], band_m[1],
+             math.sin(limits.heading_max_rad), limits.ay_max_mps2 * dt_s, limits.fx_obstacle_share,
+             lane_change_to_y_m if limits.lateral_floor else math.nan)
+    zero = np.zeros(n + 1)
+    x, y, vx, vy = integrate(*setup, zero, zero, zero)
     for _ in range(OBSTACLE_PASSES):
-        x, y, vx, vy = np.array((xs, ys, vxs, vys))
         fx, fy, coupling = field.obstacle_force(x, y, vx, vy, t)
         if not (fx.any() or fy.any() or coupling.any()):
             break
-        xs, ys, vxs, vys = _integrate(field, setup, _ObstacleForces(fx.tolist(), fy.tolist(), coupling.tolist()))
-    x, y, vx, vy = np.array((xs, ys, vxs, vys))
+        x, y, vx, vy = integrate(*setup, fx, fy, coupling)
     yaw = np.where(np.hypot(vx, vy) > 0.0, np.arctan2(vy, vx), ego.yaw_rad)
     yaw[0] = ego.yaw_rad
     return Path(x, y, yaw, vx, vy)

@@ -22,44 +22,48 @@ Conventions and documented choices:
   as in Wolf & Burdick, "Artificial potential functions for highway driving with collision
   avoidance", ICRA 2008. 60 m/s restores the paper's form.
 
-Vectorised: array arguments broadcast. Reference: the paper, Section III, "Improved repulsion".
+Scalar kernels (:mod:`sumo_apf.jit`): the obstacle terms' grid calls them per point and obstacle.
+Reference: the paper, Section III, "Improved repulsion".
 """
 from __future__ import annotations
 
-import numpy as np
+import math
 
-from sumo_apf.params import ApfParams
+from sumo_apf.jit import kernel
 
 THREAT_EXPONENT_CAP = 60.0  # cap of |v| in e^{|v|} (numerical guard, not a tunable)
 MIN_DISTANCE_M = 1e-3       # floor of d in 1/d (numerical guard, not a tunable)
 
 
-def threat_level(d_m, r_m, v_rel_mps, mass_kg, width_m, apf: ApfParams):
+@kernel("f8(f8, f8, f8, f8, f8, f8, f8)")
+def threat_level(d_m, r_m, v_rel_mps, mass_kg, width_m, risk_lambda, speed_cap_mps):
     """T_l = lambda m_ob w_ob e^{|v|} where d < r, else 0, eq (23); |v| capped at
-    ``apf.threat_speed_cap_mps`` (module doc)."""
-    cap = min(apf.threat_speed_cap_mps, THREAT_EXPONENT_CAP)
-    t = apf.risk_lambda * mass_kg * width_m * np.exp(np.minimum(np.abs(v_rel_mps), cap))
-    return np.where(d_m < r_m, t, 0.0)  # eq (23)
+    ``speed_cap_mps`` (``apf.threat_speed_cap_mps``, module doc) and at THREAT_EXPONENT_CAP."""
+    if not d_m < r_m:
+        return 0.0
+    cap = min(speed_cap_mps, THREAT_EXPONENT_CAP)
+    return risk_lambda * mass_kg * width_m * math.exp(min(abs(v_rel_mps), cap))  # eq (23)
 
 
-def repulsion_parts(d_vec_m, v_vec_mps, r_m, threat, apf: ApfParams, d_m=None):
+@kernel("UniTuple(f8, 4)(f8, f8, f8, f8, f8, f8, f8, f8)")
+def repulsion_parts(dx_m, dy_m, rvx_mps, rvy_mps, r_m, threat, k_rp, k_rv):
     """Position repulsion (25) and speed repulsion (27) of an obstacle on the ego, as
-    (pos_x, pos_y, speed_x, speed_y); ``threat`` is T_l (23), ``d_vec_m`` = (dx, dy) the relative
-    position, ``v_vec_mps`` = (rvx, rvy) the relative velocity (the paper's vectors d and v), r the
-    influence range; ``d_m``: |(dx, dy)| if already known."""
-    dx_m, dy_m = d_vec_m
-    rvx_mps, rvy_mps = v_vec_mps
-    d = np.maximum(np.hypot(dx_m, dy_m) if d_m is None else d_m, MIN_DISTANCE_M)
-    inside = d < r_m
-    reach = np.where(inside, threat * (1.0 / d - 1.0 / np.where(inside, r_m, 1.0)), 0.0)
-    closing = np.maximum(dx_m * rvx_mps + dy_m * rvy_mps, 0.0)  # |v| |d| cos(beta) where cos(beta) > 0
-    pos = -apf.k_rp * reach * closing / (d * d)  # eqs (24), (25): k_rp |v| cos(beta) T_l (1/d - 1/r) (-d/|d|)
-    spd = -apf.k_rv * reach                      # eqs (26), (27): k_rv |v| T_l (1/d - 1/r) (-v/|v|)
+    (pos_x, pos_y, speed_x, speed_y); ``threat`` is T_l (23), (dx, dy) the relative position and
+    (rvx, rvy) the relative velocity (the paper's vectors d and v), r the influence range, k_rp and
+    k_rv the gains (Table 1)."""
+    d = max(math.hypot(dx_m, dy_m), MIN_DISTANCE_M)
+    if not d < r_m:
+        return 0.0, 0.0, 0.0, 0.0
+    reach = threat * (1.0 / d - 1.0 / r_m)
+    closing = max(dx_m * rvx_mps + dy_m * rvy_mps, 0.0)  # |v| |d| cos(beta) where cos(beta) > 0
+    pos = -k_rp * reach * closing / (d * d)  # eqs (24), (25): k_rp |v| cos(beta) T_l (1/d - 1/r) (-d/|d|)
+    spd = -k_rv * reach                      # eqs (26), (27): k_rv |v| T_l (1/d - 1/r) (-v/|v|)
     return pos * dx_m, pos * dy_m, spd * rvx_mps, spd * rvy_mps
 
 
-def repulsive_force(d_vec_m, v_vec_mps, r_m, threat, apf: ApfParams, d_m=None):
+@kernel("UniTuple(f8, 2)(f8, f8, f8, f8, f8, f8, f8, f8)")
+def repulsive_force(dx_m, dy_m, rvx_mps, rvy_mps, r_m, threat, k_rp, k_rv):
     """Total repulsion F_rep^i = (25) + (27) of an obstacle on the ego, eq (28), as (F_x, F_y)
     (the arguments as in :func:`repulsion_parts`)."""
-    px, py, sx, sy = repulsion_parts(d_vec_m, v_vec_mps, r_m, threat, apf, d_m)
+    px, py, sx, sy = repulsion_parts(dx_m, dy_m, rvx_mps, rvy_mps, r_m, threat, k_rp, k_rv)
     return px + sx, py + sy  # eq (28)

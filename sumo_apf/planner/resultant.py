@@ -6,20 +6,69 @@ Per obstacle and point: relative position d (obstacle minus ego) and velocity v 
 S_brake (8) with the follower's and leader's roles by which of the two is ahead (an obstacle ahead:
 the ego follows, decelerations a_be / a_ob; behind: it is the rear vehicle R, a_br / a_be), rho_0
 (17) at |v|, beta, the influence range r (22) with the snapshot's S_steer (the candidate lane's,
-held over the horizon), T_l (23) and the repulsion (28). Vectorised over points x obstacles.
+held over the horizon), T_l (23) and the repulsion (28). The grid of points x obstacles is one
+kernel (:func:`obstacle_terms`) over the scalar kernels of the equations.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
+from sumo_apf.jit import kernel
 from sumo_apf.params import Params
-from sumo_apf.planner import attraction, influence, repulsion
+from sumo_apf.planner import attraction, influence
+from sumo_apf.planner.influence import influence_range_m, relative_angle_rad, turning_radius_m
 from sumo_apf.planner.obstacles import ObstacleArrays
-from sumo_apf.planner.road_field import road_force_fn
+from sumo_apf.planner.path import LocalField
+from sumo_apf.planner.repulsion import repulsive_force, threat_level
+from sumo_apf.planner.road_field import road_constants, road_force_y_n
 from sumo_apf.planner.safety_distance import braking_distance_m
 from sumo_apf.snapshot import Road
+
+_CONSTANTS = "UniTuple(f8, 14)"  # ObstacleModel.constants, in its order
+
+
+@kernel(f"UniTuple(f8, 4)(f8, f8, f8, f8, f8, f8, f8, {_CONSTANTS})")
+def obstacle_range(dx_m, dy_m, evx_mps, evy_mps, ovx_mps, ovy_mps, s_steer_m, constants):
+    """d, |v| (v = ego minus obstacle velocity), S_brake (8) and the influence range r (22) of an
+    obstacle at relative position (dx, dy) (obstacle minus ego); ``constants``: the model's
+    (:attr:`ObstacleModel.constants`)."""
+    a_be, a_br, a_ob, t_t, wheelbase, k_stab, delta_max, theta, k_b, k_s, _, _, _, _ = constants
+    rvx, rvy = evx_mps - ovx_mps, evy_mps - ovy_mps
+    d = math.hypot(dx_m, dy_m)
+    v = math.hypot(rvx, rvy)
+    if dx_m > 0.0:   # the ego follows an obstacle ahead (a_be, a_ob); one behind is R (a_br, a_be)
+        s_brake = braking_distance_m(evx_mps, ovx_mps, a_be, a_ob, t_t)                       # eq (8)
+    else:
+        s_brake = braking_distance_m(ovx_mps, evx_mps, a_br, a_be, t_t)                       # eq (8)
+    rho0 = turning_radius_m(v, wheelbase, k_stab, delta_max)                                   # eq (17)
+    beta = relative_angle_rad(dx_m, dy_m, rvx, rvy, v)
+    return d, v, s_brake, influence_range_m(d, beta, s_brake, s_steer_m, rho0, theta, k_b, k_s)  # eq (22)
+
+
+@kernel("UniTuple(f8[:, ::1], 7)(f8[::1], f8[::1], f8[::1], f8[::1], f8[::1], f8[::1], f8[::1], f8[::1], "
+        f"f8[::1], f8[::1], f8[::1], f8, {_CONSTANTS})")
+def obstacle_terms(x_m, y_m, vx_mps, vy_mps, t_s, ox_m, oy_m, ovx_mps, ovy_mps, mass_kg, width_m,
+                   s_steer_m, constants):
+    """The obstacle terms of the ego at points (x, y) with velocity (vx, vy) at times t (K points)
+    and the n obstacles at (ox, oy) now, predicted at constant velocity: d, |v|, S_brake (8), r
+    (22), T_l (23), F_x and F_y (28), each of shape (K, n)."""
+    lam, cap, k_rp, k_rv = constants[10], constants[11], constants[12], constants[13]
+    k, n = x_m.shape[0], ox_m.shape[0]
+    d, v, s_brake, r = np.empty((k, n)), np.empty((k, n)), np.empty((k, n)), np.empty((k, n))
+    threat, fx, fy = np.empty((k, n)), np.empty((k, n)), np.empty((k, n))
+    for i in range(k):
+        for j in range(n):
+            dx = ox_m[j] + ovx_mps[j] * t_s[i] - x_m[i]
+            dy = oy_m[j] + ovy_mps[j] * t_s[i] - y_m[i]
+            d[i, j], v[i, j], s_brake[i, j], r[i, j] = obstacle_range(
+                dx, dy, vx_mps[i], vy_mps[i], ovx_mps[j], ovy_mps[j], s_steer_m, constants)
+            threat[i, j] = threat_level(d[i, j], r[i, j], v[i, j], mass_kg[j], width_m[j], lam, cap)   # eq (23)
+            fx[i, j], fy[i, j] = repulsive_force(dx, dy, vx_mps[i] - ovx_mps[j], vy_mps[i] - ovy_mps[j],
+                                                 r[i, j], threat[i, j], k_rp, k_rv)                    # eq (28)
+    return d, v, s_brake, r, threat, fx, fy
 
 
 @dataclass(frozen=True)
@@ -51,49 +100,31 @@ class ObstacleTerms:
 
 class ObstacleModel:
     """The obstacle terms (8), (17)-(28) of one parameter set; what depends only on the parameters
-    (the turning radius's constants, (17)-(18)) is computed once."""
+    (the decelerations, the turning radius's constants (17)-(18), the range and repulsion gains)
+    is gathered once, as the kernels' ``constants``."""
 
     def __init__(self, params: Params):
         self.params = params
-        self.turning = influence.TurningRadius.of(params.vehicle)
-
-    def _ranges(self, dx, dy, evx, evy, ovx, ovy, s_steer_m: float):
-        """d, the relative velocity v (ego minus obstacle) and |v|, S_brake (8) and the influence
-        range r (22) of relative positions (dx, dy) (obstacle minus ego); arrays broadcast, and
-        floats (one pair) give the same values."""
-        sp, apf = self.params.safety, self.params.apf
-        rvx, rvy = evx - ovx, evy - ovy
-        d = np.hypot(dx, dy)
-        v = np.hypot(rvx, rvy)
-        ahead = dx > 0.0  # the ego follows an obstacle ahead (a_be, a_ob); one behind is R (a_br, a_be)
-        s_brake = braking_distance_m(np.where(ahead, evx, ovx), np.where(ahead, ovx, evx),
-                                     np.where(ahead, sp.a_be_mps2, sp.a_br_mps2),
-                                     np.where(ahead, sp.a_ob_mps2, sp.a_be_mps2), sp.t_t_s)      # eq (8)
-        rho0 = self.turning.radius_m(v)                                                         # eq (17)
-        beta = influence.relative_angle_rad(dx, dy, rvx, rvy, v)
-        r = influence.influence_range_m(d, beta, s_brake, s_steer_m, rho0, apf)                 # eq (22)
-        return d, rvx, rvy, v, s_brake, r
+        self.turning = turning = influence.TurningRadius.of(params.vehicle)
+        sp, apf = params.safety, params.apf
+        self.constants = (sp.a_be_mps2, sp.a_br_mps2, sp.a_ob_mps2, sp.t_t_s, turning.wheelbase_m,
+                          turning.k_s2pm2, turning.delta_max_rad, math.radians(apf.crash_angle_deg),
+                          apf.k_b, apf.k_s, apf.risk_lambda, apf.threat_speed_cap_mps, apf.k_rp, apf.k_rv)
 
     def terms(self, obs: ObstacleArrays, s_steer_m: float, x_m, y_m, vx_mps, vy_mps, t_s) -> ObstacleTerms:
         """Obstacle terms for the ego at points (x, y) with velocity (vx, vy) at times t (shape (K,)),
         each of shape (K, n); S_steer (7) of the candidate lane is held over the points."""
-        o, apf = obs, self.params.apf
-        ox, oy = o.predicted(np.asarray(t_s, dtype=float))
-        ex, ey = np.asarray(x_m, dtype=float)[:, None], np.asarray(y_m, dtype=float)[:, None]
-        evx, evy = np.asarray(vx_mps, dtype=float)[:, None], np.asarray(vy_mps, dtype=float)[:, None]
-        dx, dy = ox - ex, oy - ey
-        d, rvx, rvy, v, s_brake, r = self._ranges(dx, dy, evx, evy, o.vx_mps, o.vy_mps, s_steer_m)
-        threat = repulsion.threat_level(d, r, v, o.mass_kg, o.width_m, apf)                     # eq (23)
-        fx, fy = repulsion.repulsive_force((dx, dy), (rvx, rvy), r, threat, apf, d)             # eq (28)
-        return ObstacleTerms(d, v, s_brake, r, threat, fx, fy)
+        points = (np.ascontiguousarray(a, dtype=float) for a in (x_m, y_m, vx_mps, vy_mps, t_s))
+        return ObstacleTerms(*obstacle_terms(*points, obs.x_m, obs.y_m, obs.vx_mps, obs.vy_mps, obs.mass_kg,
+                                             obs.width_m, float(s_steer_m), self.constants))
 
     def range_now(self, obs: ObstacleArrays, j: int, s_steer_m: float, x_m: float, y_m: float,
                   vx_mps: float, vy_mps: float) -> tuple[float, float]:
         """d and r (22) of obstacle j for the ego at (x, y) with velocity (vx, vy) now: the same
         values as :meth:`terms` at t = 0, for one obstacle (the decision's leader)."""
-        d, _, _, _, _, r = self._ranges(float(obs.x_m[j]) - x_m, float(obs.y_m[j]) - y_m, vx_mps, vy_mps,
-                                        float(obs.vx_mps[j]), float(obs.vy_mps[j]), s_steer_m)
-        return float(d), float(r)
+        d, _, _, r = obstacle_range(float(obs.x_m[j]) - x_m, float(obs.y_m[j]) - y_m, vx_mps, vy_mps,
+                                    float(obs.vx_mps[j]), float(obs.vy_mps[j]), float(s_steer_m), self.constants)
+        return d, r
 
 
 class ImprovedField:
@@ -108,23 +139,13 @@ class ImprovedField:
         self._s_steer = s_steer_m
         self._ego_now = ego_now  # (X, Y, vx, vy) of the ego now, earth frame
         self._terms_now: ObstacleTerms | None = None
-        self.road_force_y = road_force_fn(road, model.params.apf)  # F_road,Y(Y), eq (16)
-        self.local_force = self._local_force_fn(goal_y_m, desired_speed_mps)
+        apf = model.params.apf
+        self.local = LocalField((apf.k_attg, apf.k_attv, attraction.goal_ahead_m(apf, desired_speed_mps), goal_y_m),
+                                *road_constants(road, apf))     # F_att (31) and F_road (16)
 
-    def _local_force_fn(self, goal_y_m: float, desired_speed_mps: float):
-        """``local_force(x, y, coupling)``: F_road + F_att at (x, y), eqs (16), (31), with ``coupling``
-        |v| of (31) (0: out of range) and the goal ahead of (x, y) on the target lane."""
-        apf = self._model.params.apf
-        goal_ahead = attraction.goal_ahead_m(apf, desired_speed_mps)
-        road_y, k_attg, k_attv = self.road_force_y, apf.k_attg, apf.k_attv
-
-        def local_force(x_m: float, y_m: float, coupling: float) -> tuple[float, float]:
-            # attraction.attraction(x, y, x + goal_ahead, goal_y, attraction_gain(apf, coupling)),
-            # written out: the path roll-out calls it N_p times per pass
-            gain = k_attg + k_attv * coupling                                  # eq (31)
-            return gain * ((x_m + goal_ahead) - x_m), gain * (goal_y_m - y_m) + road_y(y_m)
-
-        return local_force
+    def road_force_y(self, y_m: float) -> float:
+        """F_road,Y at Y, eq (16)."""
+        return road_force_y_n(y_m, self.local.road, self.local.markings_m)
 
     @property
     def terms_now(self) -> ObstacleTerms:

@@ -31,8 +31,7 @@ Units: m, s, m/s, m/s^2. Reference: the paper, Section II, "Safety distance mode
 """
 from __future__ import annotations
 
-import numpy as np
-
+from sumo_apf.jit import kernel
 from sumo_apf.params import SafetyParams
 
 
@@ -120,11 +119,12 @@ def rear_rss_spacing_m(v_r_mps: float, v_e_mps: float, p: SafetyParams) -> float
     return dl1 + rss_gap_m(v_r_mps, v_e_mps, p.t0_s, 0.0, p.a_br_mps2, p.a_be_mps2) + p.d0_m
 
 
+@kernel("f8(f8, f8, f8, f8, f8)")
 def braking_distance_m(v_follow_mps, v_lead_mps, a_follow_mps2, a_lead_mps2, t_t_s):
-    """S_brake the follower needs behind its leader, eq (8), clamped at 0; broadcasts over arrays.
+    """S_brake the follower needs behind its leader, eq (8), clamped at 0 (a kernel).
 
     For the ego behind OB: ``braking_distance_m(v_e, v_ob, a_be, a_ob, T_t)``."""
-    v_f = np.maximum(v_follow_mps, 0.0)
-    v_l = np.maximum(v_lead_mps, 0.0)
+    v_f = max(v_follow_mps, 0.0)
+    v_l = max(v_lead_mps, 0.0)
     s = v_f * v_f / (2.0 * a_follow_mps2) + (v_f - v_l) * t_t_s - v_l * v_l / (2.0 * a_lead_mps2)  # eq (8)
-    return np.maximum(s, 0.0)
+    return max(s, 0.0)

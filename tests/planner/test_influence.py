@@ -4,20 +4,26 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given
+from hypothesis import strategies as st
 
 from sumo_apf.params import Params
-from sumo_apf.planner.influence import (
-    influence_range_m,
-    influence_threshold_m,
-    min_turning_radius_m,
-    relative_angle_rad,
-    stability_factor_s2pm2,
-)
+from sumo_apf.planner import influence
+from sumo_apf.planner.influence import influence_threshold_m, min_turning_radius_m, stability_factor_s2pm2
 
 P = Params()
 APF = P.apf
 RHO0_10 = 2.91 * (1 + 1.0998e-3 * 100) / math.radians(25.0)  # eq (17) at |v| = 10 m/s: 7.403 m
 S_BRAKE = 37.4223                                              # eq (8), Scenario 1
+
+
+def relative_angle_rad(dx, dy, rvx, rvy):
+    return influence.relative_angle_rad(dx, dy, rvx, rvy, math.hypot(rvx, rvy))
+
+
+def influence_range_m(d, beta, s_brake, s_steer, rho0, apf):
+    return influence.influence_range_m(d, beta, s_brake, s_steer, rho0, math.radians(apf.crash_angle_deg),
+                                       apf.k_b, apf.k_s)
 
 
 def test_eq18_stability_factor_of_the_default_car():
@@ -61,6 +67,19 @@ def test_eq20_eq22_zone_two_for_a_side_obstacle():
 def test_eq22_zone_boundaries_at_the_crash_angle():
     theta = math.radians(30.0)
     betas = np.array([0.0, theta, theta + 1e-9, math.pi - theta - 1e-9, math.pi - theta, math.pi])
-    r = influence_range_m(10.0, betas, S_BRAKE, 21.0, RHO0_10, APF)
+    r = [influence_range_m(10.0, beta, S_BRAKE, 21.0, RHO0_10, APF) for beta in betas]
     r_one, r_two = S_BRAKE + 1.6 * RHO0_10, 21.0 + 1.5 * RHO0_10
     assert r == pytest.approx([r_one, r_one, r_two, r_two, r_one, r_one])
+
+
+@given(st.floats(-100, 100), st.floats(-10, 10), st.floats(-40, 40), st.floats(-5, 5), st.floats(0, 40))
+def test_kernels_equal_their_plain_python(dx, dy, rvx, rvy, s_steer):
+    v = math.hypot(rvx, rvy)
+    beta = influence.relative_angle_rad(dx, dy, rvx, rvy, v)
+    assert beta == pytest.approx(influence.relative_angle_rad.py_func(dx, dy, rvx, rvy, v), rel=1e-12, abs=1e-15)
+    args = (math.hypot(dx, dy), beta, S_BRAKE, s_steer, RHO0_10, math.radians(30.0), 1.6, 1.5)
+    assert influence.influence_range_m(*args) == influence.influence_range_m.py_func(*args)
+    turning = influence.TurningRadius.of(P.vehicle)
+    consts = (turning.wheelbase_m, turning.k_s2pm2, turning.delta_max_rad)
+    assert influence.turning_radius_m(v, *consts) == pytest.approx(influence.turning_radius_m.py_func(v, *consts),
+                                                                   rel=1e-15)

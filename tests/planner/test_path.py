@@ -4,7 +4,7 @@ import math
 import numpy as np
 import pytest
 
-from sumo_apf.planner.path import PathLimits, drivable_band_m, roll_out, speed_profile
+from sumo_apf.planner.path import LocalField, PathLimits, drivable_band_m, integrate, roll_out, speed_profile
 from sumo_apf.snapshot import Road
 from sumo_apf.vehicle.state import EgoState
 
@@ -13,14 +13,16 @@ LIMITS = PathLimits(math.radians(6.0), 0.2 * 9.80665)
 BAND = drivable_band_m(Road(), 1.8)
 
 
+GAIN = 1e-9  # an attraction this weak towards a goal this far is a uniform force (within 1e-8 N on the road)
+
+
 class ConstantField:
-    """A uniform force, split between the local and the obstacle part."""
+    """A uniform force, split between the local part (a weak attraction to a far goal: F = (fx,
+    fy) at ``y_m``, the right lane's centre) and the obstacle part."""
 
-    def __init__(self, local=(1.0, 0.0), obstacle=(0.0, 0.0)):
-        self.local, self.obstacle = local, obstacle
-
-    def local_force(self, x_m, y_m, coupling):
-        return self.local
+    def __init__(self, local=(1.0, 0.0), obstacle=(0.0, 0.0), y_m=-1.875):
+        self.local = LocalField((GAIN, 0.0, local[0] / GAIN, y_m + local[1] / GAIN))
+        self.obstacle = obstacle
 
     def obstacle_force(self, x_m, y_m, vx_mps, vy_mps, t_s):
         k = np.shape(x_m)
@@ -82,3 +84,13 @@ def test_standstill_keeps_the_ego_pose():
     ego = EgoState(3.0, 1.0, 0.1, 0.0)
     path = roll_out(ConstantField(local=(0.0, 1.0)), ego, np.zeros(26), DT, BAND, LIMITS)
     assert path.x_m == pytest.approx(np.full(26, 3.0)) and path.yaw_rad == pytest.approx(np.full(26, 0.1))
+
+
+def test_integrate_kernel_equals_its_plain_python():
+    field = LocalField((8.0, 0.5, 40.0, 1.875))
+    speeds = np.linspace(20.0, 18.0, 26)
+    forces = np.linspace(-50.0, 30.0, 26), np.linspace(5.0, -20.0, 26), np.linspace(0.0, 6.0, 26)
+    args = (*field, 0.0, -1.875, 0.3, speeds, DT, *BAND, math.sin(LIMITS.heading_max_rad), LIMITS.ay_max_mps2 * DT,
+            0.5, 1.875, *forces)
+    for compiled, plain in zip(integrate(*args), integrate.py_func(*args)):
+        assert compiled == pytest.approx(plain, rel=1e-12, abs=1e-12)

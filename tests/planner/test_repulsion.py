@@ -9,10 +9,22 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from sumo_apf.params import Params
-from sumo_apf.planner.repulsion import repulsion_parts, repulsive_force, threat_level
+from sumo_apf.planner import repulsion
 
 APF = Params().apf
 LMW = 1.18e-8 * 1270.0 * 1.8  # lambda m_ob w_ob
+
+
+def threat_level(d, r, v, mass, width, apf):
+    return repulsion.threat_level(d, r, v, mass, width, apf.risk_lambda, apf.threat_speed_cap_mps)
+
+
+def repulsion_parts(d_vec, v_vec, r, threat, apf):
+    return repulsion.repulsion_parts(*d_vec, *v_vec, r, threat, apf.k_rp, apf.k_rv)
+
+
+def repulsive_force(d_vec, v_vec, r, threat, apf):
+    return repulsion.repulsive_force(*d_vec, *v_vec, r, threat, apf.k_rp, apf.k_rv)
 
 
 def test_eq23_threat_level_hand_values():
@@ -52,8 +64,7 @@ def test_eq28_zero_outside_the_influence_range():
 
 
 def test_eq28_grows_as_the_distance_shrinks():
-    d = np.linspace(1.0, 39.0, 50)
-    fx, _ = repulsive_force((d, 0.0), (10.0, 0.0), 40.0, 1.0, APF)
+    fx = [repulsive_force((d, 0.0), (10.0, 0.0), 40.0, 1.0, APF)[0] for d in np.linspace(1.0, 39.0, 50)]
     assert np.all(np.diff(np.abs(fx)) < 0.0)
 
 
@@ -85,3 +96,14 @@ def test_eq23_threat_level_is_bounded_at_the_cap_unless_the_paper_form_is_asked_
     assert capped == pytest.approx(LMW * math.exp(APF.threat_speed_cap_mps))  # 10 m/s by default
     paper = dataclasses.replace(APF, threat_speed_cap_mps=60.0)
     assert float(threat_level(20.0, 40.0, 20.0, 1270.0, 1.8, paper)) == pytest.approx(LMW * math.exp(20.0))
+
+
+@given(FINITE, FINITE, FINITE, FINITE, st.floats(0.0, 1e3), st.floats(0.0, 30.0))
+def test_kernels_equal_their_plain_python(dx, dy, rvx, rvy, r, v):
+    consts = (APF.risk_lambda, APF.threat_speed_cap_mps)
+    t = repulsion.threat_level(math.hypot(dx, dy), r, v, 1270.0, 1.8, *consts)
+    assert t == pytest.approx(repulsion.threat_level.py_func(math.hypot(dx, dy), r, v, 1270.0, 1.8, *consts),
+                              rel=1e-12, abs=0.0)
+    args = (dx, dy, rvx, rvy, r, 1.0, APF.k_rp, APF.k_rv)
+    assert repulsion.repulsive_force(*args) == pytest.approx(repulsion.repulsive_force.py_func(*args),
+                                                             rel=1e-12, abs=1e-300)

@@ -7,7 +7,7 @@ import pytest
 
 from sumo_apf.params import Params
 from sumo_apf.planner.obstacles import ObstacleArrays
-from sumo_apf.planner.resultant import ImprovedField, ObstacleModel
+from sumo_apf.planner.resultant import ImprovedField, ObstacleModel, obstacle_terms
 from sumo_apf.planner.road_field import road_force_y
 from sumo_apf.snapshot import Obstacle, Road
 
@@ -62,9 +62,9 @@ def test_terms_broadcast_over_points_and_obstacles_and_predict_at_constant_veloc
 
 def test_field_local_part_is_road_plus_attraction():
     field = ImprovedField(MODEL, ROAD, ObstacleArrays.of(()), 1.875, 20.0, 0.0, (0.0, -1.875, 20.0, 0.0))
-    fx, fy = field.local_force(10.0, -1.875, 0.0)
+    fx, fy = field.local.force(10.0, -1.875, 0.0)
     assert (fx, fy) == pytest.approx((8 * 40.0, 8 * 3.75 + road_force_y(-1.875, ROAD, P.apf)))
-    fx_in, _ = field.local_force(10.0, -1.875, 10.0)  # eq (31) inside a range, |v| = 10 m/s
+    fx_in, _ = field.local.force(10.0, -1.875, 10.0)  # eq (31) inside a range, |v| = 10 m/s
     assert fx_in == pytest.approx(8.5 * 40.0)
     zero = field.obstacle_force(np.zeros(4), np.zeros(4), np.zeros(4), np.zeros(4), np.arange(4.0))
     assert all(np.array_equal(z, np.zeros(4)) for z in zero)
@@ -84,3 +84,16 @@ def test_the_terms_now_are_those_of_the_ego_alone_whether_or_not_a_path_was_eval
         assert np.array_equal(getattr(lazily, name), getattr(alone, name)), name
     for j in range(obs.n):  # the decision's leader alone: the same d and r
         assert MODEL.range_now(obs, j, 12.0, *ego_now) == (alone.d_m[0, j], alone.r_m[0, j])
+
+
+def test_obstacle_terms_kernel_equals_its_plain_python():
+    rng = np.random.default_rng(3)
+    points = [np.ascontiguousarray(a) for a in (rng.uniform(0, 30, 6), rng.uniform(-3, 3, 6), rng.uniform(0, 30, 6),
+                                                rng.uniform(-1, 1, 6), np.arange(6) * 0.05)]
+    cars = [np.ascontiguousarray(a) for a in (rng.uniform(-60, 90, 5), rng.uniform(-3, 3, 5), rng.uniform(0, 35, 5),
+                                              rng.uniform(-1, 1, 5), np.full(5, 1270.0), np.full(5, 1.8))]
+    compiled = obstacle_terms(*points, *cars, 12.0, MODEL.constants)
+    plain = obstacle_terms.py_func(*points, *cars, 12.0, MODEL.constants)
+    assert compiled[5].any()   # some repulsion acts
+    for c, p in zip(compiled, plain):
+        assert c == pytest.approx(p, rel=1e-12, abs=1e-12)

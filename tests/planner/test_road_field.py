@@ -8,7 +8,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from sumo_apf.params import Params
-from sumo_apf.planner.road_field import road_force_y, road_potential
+from sumo_apf.planner.road_field import road_constants, road_force_y, road_force_y_n, road_potential
 from sumo_apf.snapshot import Road
 
 APF = Params().apf
@@ -54,3 +54,10 @@ def test_eq16_force_is_minus_the_numerical_gradient(y):
 def test_eq16_force_pushes_back_onto_the_road_from_outside():
     assert road_force_y(-4.0, ROAD, APF) > 0.0 and road_force_y(4.0, ROAD, APF) < 0.0
     assert math.isfinite(road_force_y(-3.75, ROAD, APF))
+
+
+@given(st.floats(-5.0, 5.0))
+def test_eq16_kernel_equals_its_plain_python(y):
+    constants, markings = road_constants(ROAD, APF)
+    assert road_force_y_n(y, constants, markings) == pytest.approx(road_force_y_n.py_func(y, constants, markings),
+                                                                   rel=1e-12)

@@ -2,7 +2,6 @@
 a = 5.47 m/s^2, d_0 = 3 m, T_t = 1 s; lane-change time t = 2.5 s)."""
 import dataclasses
 
-import numpy as np
 import pytest
 
 from sumo_apf.params import Params
@@ -71,7 +70,7 @@ def test_eq8_is_zero_for_equal_speeds_and_clamped_for_an_escaping_leader():
     assert float(safety.braking_distance_m(10.0, 20.0, 5.47, 5.47, 1.0)) == 0.0  # 9.14 - 10 - 36.56 < 0
 
 
-def test_eq8_broadcasts_over_arrays():
-    s = safety.braking_distance_m(np.array([20.0, 20.0]), np.array([10.0, 20.0]), 5.47, 5.47, 1.0)
-    assert s.shape == (2,)
-    assert s == pytest.approx([BRAKE_20 + 10.0 - BRAKE_10, 0.0])
+def test_eq8_kernel_equals_its_plain_python():
+    for v_f, v_l in ((20.0, 10.0), (20.0, 20.0), (0.0, 5.0), (33.3, 0.0), (-1.0, 12.5)):
+        args = (v_f, v_l, 5.47, 7.59, 1.0)
+        assert safety.braking_distance_m(*args) == safety.braking_distance_m.py_func(*args)
