@@ -2,7 +2,8 @@
 neighbours in a lane and the vehicles a planned footprint would touch.
 
 A vehicle belongs to every lane its footprint overlaps laterally (a vehicle straddling a marking is in
-both lanes). Positions are centres, velocities earth-frame, the prediction constant-velocity.
+both lanes). Positions are centres, velocities earth-frame, the prediction constant-velocity. The
+loops over the obstacles are kernels (:mod:`sumo_apf.jit`) over the column arrays.
 """
 from __future__ import annotations
 
@@ -13,6 +14,7 @@ from typing import NamedTuple
 import numpy as np
 
 from sumo_apf.footprint import half_extents
+from sumo_apf.jit import kernel
 from sumo_apf.snapshot import Obstacle, Road, Snapshot
 
 CUT_IN_NOISE_MPS = 0.1  # a lateral speed towards the ego's band above this is a lane change's start
@@ -65,23 +67,32 @@ class ObstacleArrays:
     def neighbours(self, lane: int, road: Road, x_m: float) -> tuple[int | None, int | None]:
         """Indices of the nearest obstacle of the lane ahead of X (centre strictly ahead: F) and
         the nearest at or behind it (R); None where there is none; the first of equals. Remembered
-        per (lane, road, X): a planner step asks for the same lane several times. A loop over the
-        few obstacles: cheaper than numpy's calls at this size."""
+        per (lane, road, X): a planner step asks for the same lane several times
+        (:func:`lane_neighbours`)."""
         key = (lane, road, x_m)
         if key not in self._neighbours:
-            front = rear = None
-            gap_front, gap_rear = math.inf, -math.inf
-            overlaps = road.overlaps_lane
-            for i, (x, y, half_y) in enumerate(zip(self.x_m.tolist(), self.y_m.tolist(), self.half_y_m.tolist())):
-                if overlaps(lane, y, half_y):
-                    dx = x - x_m
-                    if dx > 0.0:
-                        if dx < gap_front:
-                            front, gap_front = i, dx
-                    elif dx > gap_rear:
-                        rear, gap_rear = i, dx
-            self._neighbours[key] = front, rear
+            lo = road.lane_right_m(lane)
+            front, rear = lane_neighbours(self.x_m, self.y_m, self.half_y_m, lo, lo + road.lane_width_m, x_m)
+            self._neighbours[key] = (front if front >= 0 else None), (rear if rear >= 0 else None)
         return self._neighbours[key]
+
+
+@kernel("UniTuple(i8, 2)(f8[::1], f8[::1], f8[::1], f8, f8, f8)")
+def lane_neighbours(x_m, y_m, half_y_m, lane_lo_m, lane_hi_m, at_x_m):
+    """Indices of the nearest vehicle whose footprint reaches into the lane [lo, hi] ahead of X
+    (centre strictly ahead: F) and the nearest at or behind it (R); -1 where there is none; the
+    first of equals."""
+    front, rear = -1, -1
+    gap_front, gap_rear = math.inf, -math.inf
+    for i in range(x_m.shape[0]):
+        if y_m[i] + half_y_m[i] > lane_lo_m and y_m[i] - half_y_m[i] < lane_hi_m:
+            dx = x_m[i] - at_x_m
+            if dx > 0.0:
+                if dx < gap_front:
+                    front, gap_front = i, dx
+            elif dx > gap_rear:
+                rear, gap_rear = i, dx
+    return front, rear
 
 
 def touched_ahead(obs: ObstacleArrays, x_m: np.ndarray, y_m: np.ndarray, yaw_rad: np.ndarray,
@@ -89,11 +100,29 @@ def touched_ahead(obs: ObstacleArrays, x_m: np.ndarray, y_m: np.ndarray, yaw_rad
     """Mask of the obstacles ahead of the path's first point that the ego's footprint, moved along the
     path (points x, y, yaw at times t), overlaps at some point after the first (bounding boxes of the
     oriented footprints; obstacles predicted at constant velocity)."""
-    ox, oy = obs.predicted(t_s[1:])
-    ehx, ehy = half_extents(yaw_rad[1:, None], length_m, width_m)
-    touch = ((np.abs(ox - x_m[1:, None]) <= ehx + obs.half_x_m)
-             & (np.abs(oy - y_m[1:, None]) <= ehy + obs.half_y_m)).any(axis=0)
-    return touch & (obs.x_m > x_m[0])
+    ehx, ehy = half_extents(np.ascontiguousarray(yaw_rad[1:]), length_m, width_m)
+    return touched_mask(np.ascontiguousarray(x_m[1:]), np.ascontiguousarray(y_m[1:]),
+                        np.ascontiguousarray(ehx, dtype=float), np.ascontiguousarray(ehy, dtype=float),
+                        np.ascontiguousarray(t_s[1:], dtype=float), obs.x_m, obs.y_m, obs.vx_mps, obs.vy_mps,
+                        obs.half_x_m, obs.half_y_m, float(x_m[0]))
+
+
+@kernel("b1[::1](f8[::1], f8[::1], f8[::1], f8[::1], f8[::1], f8[::1], f8[::1], f8[::1], f8[::1], f8[::1], "
+        "f8[::1], f8)")
+def touched_mask(x_m, y_m, half_x_m, half_y_m, t_s, ox_m, oy_m, ovx_mps, ovy_mps, ohx_m, ohy_m, ahead_of_x_m):
+    """:func:`touched_ahead` over arrays: the ego's boxes (centres, half sizes) at times t and the
+    obstacles' (centres now, velocities, half sizes); only obstacles ahead of ``ahead_of_x_m``."""
+    n = ox_m.shape[0]
+    mask = np.zeros(n, dtype=np.bool_)
+    for j in range(n):
+        if not ox_m[j] > ahead_of_x_m:
+            continue
+        for k in range(x_m.shape[0]):
+            if (abs(ox_m[j] + ovx_mps[j] * t_s[k] - x_m[k]) <= half_x_m[k] + ohx_m[j]
+                    and abs(oy_m[j] + ovy_mps[j] * t_s[k] - y_m[k]) <= half_y_m[k] + ohy_m[j]):
+                mask[j] = True
+                break
+    return mask
 
 
 def bumper_gaps_m(obs: ObstacleArrays, ego_x_m: float, ego_yaw_rad: float, ego_length_m: float,
@@ -145,31 +174,41 @@ def intruding_ahead(obs: ObstacleArrays, ego: EgoBox, watch: CutInWatch) -> np.n
     ``committed_lat_mps`` at least (a lane change's lateral speed starts from zero, so its present
     value foresees the entry too late; 0: the present speed held), and a vehicle the ego yields to
     already (``yielding``, a mask; with ``committed_lat_mps`` > 0) stays in the mask while it
-    still closes laterally: once braking has started, passing it is no longer the plan. A loop:
-    most obstacles drop out at the first test. (``horizon_s``, ``committed_lat_mps`` and
-    ``yielding`` are ``watch``'s.)"""
+    still closes laterally: once braking has started, passing it is no longer the plan
+    (:func:`intruding_mask`; ``horizon_s``, ``committed_lat_mps`` and ``yielding`` are
+    ``watch``'s)."""
     ego_x_m, ego_y_m, ego_vx_mps, ego_vy_mps, ego_yaw_rad, ego_length_m, ego_width_m = ego
     horizon_s, committed_lat_mps, yielding = watch
     half_x, half_y = half_extents(ego_yaw_rad, ego_length_m, ego_width_m)
-    ehx, ehy = float(half_x), float(half_y)
-    gaps_x = bumper_gaps_m(obs, ego_x_m, ego_yaw_rad, ego_length_m, ego_width_m).tolist()
-    mask = np.zeros(obs.n, dtype=bool)
-    for j, (x, y, vx, vy, ohx, ohy) in enumerate(zip(
-            obs.x_m.tolist(), obs.y_m.tolist(), obs.vx_mps.tolist(), obs.vy_mps.tolist(),
-            obs.half_x_m.tolist(), obs.half_y_m.tolist())):
-        dy = y - ego_y_m
-        lat_gap = abs(dy) - (ehy + ohy)
-        if not (x > ego_x_m and lat_gap > 0.0):
+    gaps_x = bumper_gaps_m(obs, ego_x_m, ego_yaw_rad, ego_length_m, ego_width_m)
+    yields = np.zeros(obs.n, dtype=bool) if yielding is None or not committed_lat_mps > 0.0 else yielding
+    return intruding_mask(ego_x_m, ego_y_m, ego_vx_mps, ego_vy_mps, float(half_x), float(half_y), obs.x_m, obs.y_m,
+                          obs.vx_mps, obs.vy_mps, obs.half_x_m, obs.half_y_m, np.ascontiguousarray(gaps_x, dtype=float),
+                          np.ascontiguousarray(yields, dtype=bool), float(horizon_s), float(committed_lat_mps))
+
+
+@kernel("b1[::1](f8, f8, f8, f8, f8, f8, f8[::1], f8[::1], f8[::1], f8[::1], f8[::1], f8[::1], f8[::1], "
+        "b1[::1], f8, f8)")
+def intruding_mask(ego_x_m, ego_y_m, ego_vx_mps, ego_vy_mps, ehx_m, ehy_m, ox_m, oy_m, ovx_mps, ovy_mps,
+                   ohx_m, ohy_m, gaps_x_m, yielding, horizon_s, committed_lat_mps):
+    """:func:`intruding_ahead` over arrays: the ego's box (centre, velocity, half sizes), the
+    obstacles' (centres, velocities, half sizes, bumper gaps), the mask of those yielded to."""
+    n = ox_m.shape[0]
+    mask = np.zeros(n, dtype=np.bool_)
+    for j in range(n):
+        dy = oy_m[j] - ego_y_m
+        lat_gap = abs(dy) - (ehy_m + ohy_m[j])
+        if not (ox_m[j] > ego_x_m and lat_gap > 0.0):
             continue
-        lat_closing = -(vy - ego_vy_mps) if dy > 0.0 else (vy - ego_vy_mps if dy < 0.0 else 0.0)
+        lat_closing = -(ovy_mps[j] - ego_vy_mps) if dy > 0.0 else (ovy_mps[j] - ego_vy_mps if dy < 0.0 else 0.0)
         if not lat_closing > 0.0:
             continue
-        if committed_lat_mps > 0.0 and yielding is not None and yielding[j]:
+        if yielding[j]:
             mask[j] = True
             continue
         if lat_closing > CUT_IN_NOISE_MPS:
             lat_closing = max(lat_closing, committed_lat_mps)
-        lon_closing = ego_vx_mps - vx
-        t_passed = (gaps_x[j] + 2.0 * (ehx + ohx)) / lon_closing if lon_closing > 0.0 else math.inf
+        lon_closing = ego_vx_mps - ovx_mps[j]
+        t_passed = (gaps_x_m[j] + 2.0 * (ehx_m + ohx_m[j])) / lon_closing if lon_closing > 0.0 else math.inf
         mask[j] = lat_gap / lat_closing <= min(horizon_s, t_passed)
     return mask

@@ -2,7 +2,16 @@
 import numpy as np
 import pytest
 
-from sumo_apf.planner.obstacles import CutInWatch, EgoBox, ObstacleArrays, intruding_ahead, touched_ahead
+from sumo_apf.planner.obstacles import (
+    CutInWatch,
+    EgoBox,
+    ObstacleArrays,
+    intruding_ahead,
+    intruding_mask,
+    lane_neighbours,
+    touched_ahead,
+    touched_mask,
+)
 from sumo_apf.snapshot import Obstacle, Road
 
 ROAD = Road()
@@ -80,3 +89,21 @@ def test_a_cut_in_is_seen_while_it_reaches_the_band_before_the_ego_has_passed():
     assert not intruding(cutting_in(vy_mps=1.0))                   # moving away
     assert not intruding(cutting_in(x_m=-10.0))                    # behind
     assert not intruding(cutting_in(y_m=1.0))                      # overlapping the band already
+
+
+def test_obstacle_kernels_equal_their_plain_python():
+    rng = np.random.default_rng(5)
+    o = ObstacleArrays.of(tuple(Obstacle("c", x, y, vx, vy, 4.5, 1.8, 1270.0) for x, y, vx, vy in zip(
+        rng.uniform(-40, 80, 12), rng.uniform(-3, 3, 12), rng.uniform(0, 30, 12), rng.uniform(-1.5, 1.5, 12))))
+    cars = (o.x_m, o.y_m, o.half_y_m)
+    for lane_lo, at_x in ((-3.75, 0.0), (0.0, 10.0), (0.0, -50.0)):
+        assert lane_neighbours(*cars, lane_lo, lane_lo + 3.75, at_x) == lane_neighbours.py_func(
+            *cars, lane_lo, lane_lo + 3.75, at_x)
+    k = np.arange(1, 26) * 0.05
+    ego = (20.0 * k, np.linspace(-1.875, 0.0, 25), np.full(25, 2.3), np.full(25, 1.0), k)
+    moving = (o.x_m, o.y_m, o.vx_mps, o.vy_mps, o.half_x_m, o.half_y_m)
+    touched = touched_mask(*ego, *moving, 0.0)
+    assert touched.any() and (touched == touched_mask.py_func(*ego, *moving, 0.0)).all()
+    gaps = o.x_m - o.half_x_m - 2.3
+    args = (0.0, -1.875, 20.0, 0.2, 2.3, 1.0, *moving, gaps, np.zeros(o.n, dtype=bool), 3.0, 1.0)
+    assert (intruding_mask(*args) == intruding_mask.py_func(*args)).all()
