@@ -83,19 +83,25 @@ class ObstacleTerms:
     fx_n: np.ndarray
     fy_n: np.ndarray
 
-    @property
-    def in_range(self) -> np.ndarray:
-        """d < r: the ego is inside the obstacle's influence range, eqs (23), (31)."""
-        return self.d_m < self.r_m
-
     def rows(self, points: slice) -> ObstacleTerms:
         """The terms of a slice of the points (views)."""
         return ObstacleTerms(self.d_m[points], self.v_rel_mps[points], self.s_brake_m[points],
                              self.r_m[points], self.threat[points], self.fx_n[points], self.fy_n[points])
 
-    def v_rel_in_range_mps(self) -> np.ndarray:
-        """|v| of eq (31) per point: the largest relative speed of the obstacles in range (0: none)."""
-        return np.where(self.in_range, self.v_rel_mps, 0.0).max(axis=-1, initial=0.0)
+
+@kernel("UniTuple(f8[::1], 3)(f8[:, ::1], f8[:, ::1], f8[:, ::1], f8[:, ::1], f8[:, ::1])")
+def summed_forces(d_m, v_rel_mps, r_m, fx_n, fy_n):
+    """Per point (row) of the obstacle terms: sum_i F_rep^i (28), as (F_x, F_y), and |v| of (31),
+    the largest relative speed of the obstacles in range (0: none)."""
+    k, n = d_m.shape
+    fx, fy, coupling = np.zeros(k), np.zeros(k), np.zeros(k)
+    for i in range(k):
+        for j in range(n):
+            fx[i] += fx_n[i, j]
+            fy[i] += fy_n[i, j]
+            if d_m[i, j] < r_m[i, j]:
+                coupling[i] = max(coupling[i], v_rel_mps[i, j])
+    return fx, fy, coupling
 
 
 class ObstacleModel:
@@ -165,5 +171,6 @@ class ImprovedField:
         every = self._model.terms(self._obs, self._s_steer, np.concatenate(((x,), x_m)),
                                   np.concatenate(((y,), y_m)), np.concatenate(((vx,), vx_mps)),
                                   np.concatenate(((vy,), vy_mps)), np.concatenate(((0.0,), t_s)))
-        self._terms_now, path = every.rows(slice(0, 1)), every.rows(slice(1, None))
-        return path.fx_n.sum(axis=-1), path.fy_n.sum(axis=-1), path.v_rel_in_range_mps()
+        self._terms_now = every.rows(slice(0, 1))
+        fx, fy, coupling = summed_forces(every.d_m, every.v_rel_mps, every.r_m, every.fx_n, every.fy_n)
+        return fx[1:], fy[1:], coupling[1:]

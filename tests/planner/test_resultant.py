@@ -7,7 +7,7 @@ import pytest
 
 from sumo_apf.params import Params
 from sumo_apf.planner.obstacles import ObstacleArrays
-from sumo_apf.planner.resultant import ImprovedField, ObstacleModel, obstacle_terms
+from sumo_apf.planner.resultant import ImprovedField, ObstacleModel, obstacle_terms, summed_forces
 from sumo_apf.planner.road_field import road_force_y
 from sumo_apf.snapshot import Obstacle, Road
 
@@ -42,7 +42,8 @@ def test_scenario1_within_the_threshold_zone_one_range_threat_and_repulsion():
     # eq (28) straight in: |v| T_l (1/d - 1/r) (k_rp + k_rv) backwards
     assert t.fx_n[0, 0] == pytest.approx(-10 * T_10 * (1 / 37 - 1 / r) * 22, rel=1e-4)
     assert t.fy_n[0, 0] == pytest.approx(0.0, abs=1e-12)
-    assert t.v_rel_in_range_mps()[0] == pytest.approx(10.0)
+    _, _, coupling = summed_forces(t.d_m, t.v_rel_mps, t.r_m, t.fx_n, t.fy_n)
+    assert coupling[0] == pytest.approx(10.0)   # |v| of eq (31): in range
 
 
 def test_a_faster_vehicle_behind_is_the_follower_of_eq8():
@@ -97,3 +98,10 @@ def test_obstacle_terms_kernel_equals_its_plain_python():
     assert compiled[5].any()   # some repulsion acts
     for c, p in zip(compiled, plain):
         assert c == pytest.approx(p, rel=1e-12, abs=1e-12)
+
+
+def test_summed_forces_kernel_equals_its_plain_python():
+    rng = np.random.default_rng(4)
+    d, v, r, fx, fy = (np.ascontiguousarray(rng.uniform(0, 50, (6, 5))) for _ in range(5))
+    for c, p in zip(summed_forces(d, v, r, fx, fy), summed_forces.py_func(d, v, r, fx, fy)):
+        assert c == pytest.approx(p, rel=1e-13)
