@@ -34,6 +34,7 @@ import numpy as np
 
 from sumo_apf.io import report
 from sumo_apf.io.scenario import Scenario
+from sumo_apf.jit import compile_once
 from sumo_apf.planner.curve_speed import curve_speed_limit_mps
 from sumo_apf.planner_api import Decision
 from sumo_apf.road_frame import RoadFrame
@@ -117,6 +118,7 @@ def simulate(scenario: Scenario, seed: int, options: EpisodeOptions = EpisodeOpt
              sumo_outputs: SumoOutputs | None = None) -> EpisodeResult:
     """The closed loop in its five phases (the module docstring); ``sumo_outputs``: SUMO writes
     its own XML outputs."""
+    compile_once()  # the compiled core's first run after install (one line on stderr)
     wall0 = time.perf_counter()
     loop = _Loop(scenario, seed, options)
     error, ssm_ttc = None, None
