@@ -6,12 +6,13 @@ bench.csv figures of docs/file-formats.md), plus a per-component profile of one 
   (closed, bare, closed, bare, ...) so drift of the machine's speed hits both alike; per-step
   time = loop time / steps, medians; the per-component profile of both densities.
 - MPC: solve time per step and solved fraction, from the closed-loop episodes.
-- start-up: a new ``sumo-apf scenario`` process until SUMO's first step has run.
+- start-up: a new ``sumo-apf scenario`` process until SUMO's first step has run; a new process's
+  ``import numba``; the first run's extra time with an empty numba cache (the kernels' compile).
 - a 60 s episode in traffic, whole ``sumo-apf scenario`` processes: ours over the SUMO-driven ego.
 - throughput: episodes per hour on one core (the density sweep's episodes, one of each axis
   point) and the catalogue's ``--quick`` grid in cases per second.
 - SUMO's own step with and without the sublane model, the SSM device and the context
-  subscription (:mod:`sumo_apf.batch.sumo_step_cost`).
+  subscription, and at several sublane widths (:mod:`sumo_apf.batch.sumo_step_cost`).
 - fuzzy: the compiled surface vs scikit-fuzzy's ``compute()`` at random points.
 - sweep: the same small sweep on 1 and on 2 worker processes.
 - memory: a worker's RSS before and after many consecutive episodes (libsumo start/close).
@@ -160,36 +161,69 @@ def _clean_env() -> dict[str, str]:
     return {k: v for k, v in os.environ.items() if k not in drop}
 
 
-def _launch_to_print_s(code: str, args: list[str]) -> float:
-    """Seconds from launching ``python -c code args`` to the wall clock it prints last."""
+def _launch_to_print_s(code: str, args: list[str], env: dict[str, str] | None = None) -> float:
+    """Seconds from launching ``python -c code args`` (in ``env``, default :func:`_clean_env`)
+    to the wall clock it prints last."""
     t0 = time.time()
+    return _last_printed(code, args, env) - t0
+
+
+def _last_printed(code: str, args: list[str], env: dict[str, str] | None = None) -> float:
+    """The number ``python -c code args`` (in ``env``, default :func:`_clean_env`) prints last."""
     out = subprocess.run([sys.executable, "-c", code, *args], check=True, capture_output=True,
-                         text=True, env=_clean_env())
-    return float(out.stdout.strip().splitlines()[-1]) - t0
+                         text=True, env=_clean_env() if env is None else env)
+    return float(out.stdout.strip().splitlines()[-1])
 
 
 #: A child process that only imports what the first step cannot do without (SUMO and OSQP).
 _IMPORT_FLOOR_PROBE = "import time, libsumo, osqp; print(time.time())"
+#: A child process that prints how long ``import numba`` takes it (numpy's import included).
+_NUMBA_IMPORT_PROBE = "import time; t0 = time.perf_counter(); import numba; print(time.perf_counter() - t0)"
+
+
+def _numba_cache_env(cache: Path) -> dict[str, str]:
+    """:func:`_clean_env` with ``cache`` as the numba kernels' cache (:mod:`sumo_apf.jit`)."""
+    from sumo_apf.jit import CACHE_ENV
+
+    env = {k: v for k, v in _clean_env().items() if k != "NUMBA_CACHE_DIR"}
+    return env | {CACHE_ENV: str(cache)}
+
+
+def _first_run_compile_s(args: list[str], cache: Path) -> float:
+    """The first run's extra time to SUMO's first step: ``sumo-apf scenario ARGS`` with an empty
+    numba cache ``cache`` (the kernels compiled and cached, :func:`sumo_apf.jit.compile_once`)
+    minus the same right after, the cache warm."""
+    env = _numba_cache_env(cache)
+    cold = _launch_to_print_s(_FIRST_STEP_PROBE, args, env)
+    return cold - _launch_to_print_s(_FIRST_STEP_PROBE, args, env)
 
 
 def startup_rows(size: BenchSize) -> list[tuple]:
     """Seconds from launching ``sumo-apf scenario`` (the interpreter included) to the end of
-    SUMO's first step: imports, the scenario, SUMO's start, the traffic, the first step; and the
-    floor under it: a new process that imports libsumo and OSQP only."""
-    times: dict[str, list[float]] = {"startup": [], "floor": []}
+    SUMO's first step: imports, the scenario, SUMO's start, the traffic, the first step; the
+    floor under it: a new process that imports libsumo and OSQP only; a new process's
+    ``import numba``; and the first run's numba compile (an empty cache against a warm one)."""
+    times: dict[str, list[float]] = {"startup": [], "floor": [], "numba": [], "compile": []}
     with tempfile.TemporaryDirectory() as tmp:
         args = _scenario_args(BENCH_SCENARIO, Path(tmp) / "out", {})
         for k in range(size.process_repeats + 1):           # the first one warms the caches
             startup = _launch_to_print_s(_FIRST_STEP_PROBE, args)
             floor = _launch_to_print_s(_IMPORT_FLOOR_PROBE, [])
+            numba_s = _last_printed(_NUMBA_IMPORT_PROBE, [])
+            compile_s = _first_run_compile_s(args, Path(tmp) / f"numba{k}")
             if k > 0:
-                times["startup"].append(startup)
-                times["floor"].append(floor)
+                for name, t in zip(times, (startup, floor, numba_s, compile_s)):
+                    times[name].append(t)
     n = len(times["startup"])
     return [("startup_s", statistics.median(times["startup"]), "s",
              f"median of {n} new processes, sumo-apf scenario to SUMO's first step"),
             ("startup_import_floor_s", statistics.median(times["floor"]), "s",
-             f"median of {n} new processes that only import libsumo and osqp")]
+             f"median of {n} new processes that only import libsumo and osqp"),
+            ("numba_import_s", statistics.median(times["numba"]), "s",
+             f"median of {n} new processes, import numba alone (numpy's import included)"),
+            ("first_run_compile_s", statistics.median(times["compile"]), "s",
+             f"median of {n} pairs of new processes, sumo-apf scenario to SUMO's first step with "
+             f"an empty numba cache minus with it warm")]
 
 
 def long_episode_rows(size: BenchSize) -> list[tuple]:
@@ -240,11 +274,13 @@ def throughput_rows(size: BenchSize) -> list[tuple]:
 
 
 def sumo_step_rows(size: BenchSize) -> list[tuple]:
-    """SUMO's own step under the co-simulation's settings, each switched off in turn."""
-    from sumo_apf.batch.sumo_step_cost import sumo_step_costs_us
+    """SUMO's own step under the co-simulation's settings, each switched off in turn, and at
+    each sublane width (``sumo_step_lateral_<mm>mm_us``)."""
+    from sumo_apf.batch.sumo_step_cost import lateral_step_costs_us, sumo_step_costs_us
 
     scenario = with_planner(bench_scenario(size.duration_s), "sumo")
-    costs = sumo_step_costs_us(scenario, repeats=max(1, size.repeats // 2))
+    repeats = max(1, size.repeats // 2)
+    costs = sumo_step_costs_us(scenario, repeats) | lateral_step_costs_us(scenario, repeats)
     note = (f"simulationStep alone, bench scenario (1200 veh/h/lane, SUMO-driven ego), "
             f"{size.duration_s:g} s")
     return [(f"sumo_step_{name}_us", v, "us/step", note) for name, v in costs.items()]

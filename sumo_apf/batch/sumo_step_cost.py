@@ -1,21 +1,25 @@
 """What SUMO's own step costs (``simulationStep`` alone, nothing of ours around it) under the
 settings the co-simulation uses, each switched off in turn: the sublane model
 (``--lateral-resolution``), the ego's SSM device (vType param ``has.ssm.device``) and the ego's
-context subscription. The load: the bench scenario with the ego driven by SUMO, so that the
-variants' traffic is comparable step by step (same seed, same inserted vehicles).
+context subscription; and at each sublane width of :data:`LATERAL_RESOLUTIONS_M`. The load: the
+bench scenario with the ego driven by SUMO, so that the variants' traffic is comparable step by
+step (same seed, same inserted vehicles).
 
 The variants are made by editing the command line of :func:`sumo_apf.sim.bridge.sumo_command`
 (a measurement, not a supported configuration: without the sublane model or the SSM device the
-co-simulation's results change, see the README's benchmark section).
+co-simulation's results change, see the README's benchmark section); the sublane widths by
+``sim.lateral_resolution_m``.
 """
 from __future__ import annotations
 
 import contextlib
+import functools
 import re
 import statistics
 import tempfile
 import time
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterator, Sequence
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -35,6 +39,21 @@ VARIANTS: dict[str, tuple[bool, bool, bool]] = {
     "no_subscription": (True, True, False),
     "none": (False, False, False),
 }
+
+#: the sublane widths measured (``sim.lateral_resolution_m``), m
+LATERAL_RESOLUTIONS_M = (0.375, 0.5, 0.8, 1.25)
+
+
+def lateral_variant(resolution_m: float) -> str:
+    """The variant name of a sublane width, in whole millimetres (``lateral_375mm``)."""
+    return f"lateral_{round(1000 * resolution_m)}mm"
+
+
+def _at_resolution(scenario: Scenario, resolution_m: float) -> Scenario:
+    """``scenario`` with ``sim.lateral_resolution_m = resolution_m``."""
+    params = scenario.params
+    return replace(scenario, params=replace(
+        params, sim=replace(params.sim, lateral_resolution_m=resolution_m)))
 
 
 def _option(cmd: list[str], name: str, value: str) -> list[str]:
@@ -93,13 +112,34 @@ def _step_us(scenario: Scenario, seed: int, subscription: bool) -> float:
     return 1e6 * total / scenario.n_steps
 
 
-def sumo_step_costs_us(scenario: Scenario, repeats: int, seed: int = 0) -> dict[str, float]:
-    """Median step cost (us) of every variant, interleaved over ``repeats`` rounds; ``scenario``
-    must have ``planner.kind = "sumo"``."""
-    costs: dict[str, list[float]] = {name: [] for name in VARIANTS}
-    with tempfile.TemporaryDirectory() as tmp:
-        for _ in range(repeats):
-            for name, (sublane, ssm, subscription) in VARIANTS.items():
-                with _command_edited(_edit(sublane, ssm, Path(tmp))):
-                    costs[name].append(_step_us(scenario, seed, subscription))
+def _interleaved_medians_us(runs: dict[str, Callable[[], float]], repeats: int) -> dict[str, float]:
+    """Median of each run's step cost (us) over ``repeats`` rounds of all runs in turn (so drift
+    of the machine's speed hits them alike)."""
+    costs: dict[str, list[float]] = {name: [] for name in runs}
+    for _ in range(repeats):
+        for name, run in runs.items():
+            costs[name].append(run())
     return {name: statistics.median(v) for name, v in costs.items()}
+
+
+def sumo_step_costs_us(scenario: Scenario, repeats: int, seed: int = 0) -> dict[str, float]:
+    """Median step cost (us) of every variant of :data:`VARIANTS`, interleaved over ``repeats``
+    rounds; ``scenario`` must have ``planner.kind = "sumo"``."""
+    def variant_us(sublane: bool, ssm: bool, subscription: bool) -> float:
+        with _command_edited(_edit(sublane, ssm, Path(tmp))):
+            return _step_us(scenario, seed, subscription)
+
+    with tempfile.TemporaryDirectory() as tmp:
+        return _interleaved_medians_us(
+            {name: functools.partial(variant_us, *flags) for name, flags in VARIANTS.items()},
+            repeats)
+
+
+def lateral_step_costs_us(scenario: Scenario, repeats: int, seed: int = 0,
+                          resolutions_m: Sequence[float] = LATERAL_RESOLUTIONS_M) -> dict[str, float]:
+    """Median step cost (us) at every sublane width (keys of :func:`lateral_variant`), every
+    other setting on, interleaved over ``repeats`` rounds; ``scenario`` must have
+    ``planner.kind = "sumo"``."""
+    return _interleaved_medians_us(
+        {lateral_variant(r): functools.partial(_step_us, _at_resolution(scenario, r), seed, True)
+         for r in resolutions_m}, repeats)

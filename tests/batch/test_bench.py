@@ -13,7 +13,9 @@ SECOND_ROUND_FIGURES = {
     "closed_loop_over_bare_sumo_300", "closed_loop_over_bare_sumo_1200", "startup_s", "startup_import_floor_s",
     "episodes_per_hour_per_core", "catalogue_cases_per_s", "long_episode_over_sumo_ego",
     "profile_stack_us", "profile_stack_300_us", "sumo_step_all_us", "sumo_step_no_sublane_us",
-    "sumo_step_no_ssm_us", "sumo_step_no_subscription_us", "sumo_step_none_us"}
+    "sumo_step_no_ssm_us", "sumo_step_no_subscription_us", "sumo_step_none_us", "numba_import_s",
+    "sumo_step_lateral_375mm_us", "sumo_step_lateral_500mm_us", "sumo_step_lateral_800mm_us",
+    "sumo_step_lateral_1250mm_us"}
 
 
 def test_quick_bench_writes_every_figure(tmp_path, capsys):
@@ -24,6 +26,7 @@ def test_quick_bench_writes_every_figure(tmp_path, capsys):
     values = {r["figure"]: float(r["value"]) for r in rows}
     assert REQUIRED_FIGURES <= set(values)
     assert SECOND_ROUND_FIGURES <= set(values)
+    assert "first_run_compile_s" in values  # a difference of two processes: about 0 without kernels
     assert values["closed_loop_over_bare_sumo"] == values["closed_loop_over_bare_sumo_1200"]
     assert values["profile_stack_us"] == sum(values[f"profile_{k}_us"] for k in (
         "planner", "mpc", "fuzzy_pid", "dynamics"))
@@ -50,3 +53,29 @@ def test_packaged_bench_scenario_is_random_overtake_at_1200_vph():
     packaged = load_scenario(BENCH_SCENARIO)
     assert packaged.traffic.flow_vph_per_lane == 1200.0
     assert replace(packaged, name=experiment.name, path=experiment.path) == experiment
+
+
+def test_lateral_step_costs_name_each_width():
+    from sumo_apf.batch.bench import bench_scenario
+    from sumo_apf.batch.sumo_step_cost import lateral_step_costs_us
+    from sumo_apf.io.scenario import with_planner
+
+    costs = lateral_step_costs_us(with_planner(bench_scenario(0.5), "sumo"), repeats=1,
+                                  resolutions_m=(0.375, 1.25))
+    assert set(costs) == {"lateral_375mm", "lateral_1250mm"}
+    assert all(v > 0 for v in costs.values())
+
+
+def test_first_run_compile_uses_the_given_numba_cache(tmp_path, monkeypatch):
+    """The first-run probe's child keeps its kernels in the fresh folder, whatever this process's
+    NUMBA_CACHE_DIR."""
+    import subprocess
+    import sys
+
+    from sumo_apf.batch.bench import _numba_cache_env
+
+    monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path / "elsewhere"))
+    env = _numba_cache_env(tmp_path / "fresh")
+    out = subprocess.run([sys.executable, "-c", "import sumo_apf.jit as j; print(j.cache_dir())"],
+                         check=True, capture_output=True, text=True, env=env)
+    assert out.stdout.strip() == str(tmp_path / "fresh")
