@@ -51,7 +51,7 @@ import scipy.sparse as sp
 from sumo_apf.angles import wrap_angle
 from sumo_apf.params import G_MPS2, Params, VehicleParams
 from sumo_apf.planner.plan import Plan
-from sumo_apf.vehicle.dynamics import lateral_coefficients
+from sumo_apf.vehicle.dynamics import PlantConstants, lateral_coefficients
 from sumo_apf.vehicle.state import EgoState
 
 _TAYLOR_ORDER = 8  # with ||M dt|| / 2^s <= 0.5 the truncation error is below 1e-8
@@ -98,7 +98,7 @@ def lateral_model(vx: float, vehicle: VehicleParams) -> tuple[np.ndarray, np.nda
     (:func:`sumo_apf.vehicle.dynamics.derivatives`, eqs 35-36) that depends on vx alone:
     [vy_dot, phi_dot, r_dot] = F_c w for w = [vy, phi, r, delta] (F_c: (3, 4)), and the lateral
     acceleration a_y = vy_dot + vx r = h w. Exact: the tyres are linear."""
-    (a_vv, a_vr, a_rv, a_rr), (b_v, b_r) = lateral_coefficients(vx, vehicle)
+    a_vv, a_vr, a_rv, a_rr, b_v, b_r = lateral_coefficients(vx, PlantConstants.of(vehicle).array())
     f_c = np.array(((a_vv, 0.0, a_vr, b_v),                     # eq (35) y
                     (0.0, 0.0, 1.0, 0.0),                       # phi_dot = r
                     (a_rv, 0.0, a_rr, b_r)))                    # eq (35) yaw

@@ -27,22 +27,34 @@ Choices where the paper is silent or wrong:
   deceleration at rest).
 - RK4 sub-steps: at least ``substeps``, more when the stiffest tyre mode (at the slip-speed floor)
   would leave RK4's stability region (|lambda h| < 2.5); the defaults never need more.
+
+The numeric core (tyre forces, f, RK4, the sub-step loop, the lateral coefficients) is numba
+kernels (:mod:`sumo_apf.jit`) over floats and the PlantConstants array; the classes bind the
+parameters and convert EgoState to floats and back.
 """
 from __future__ import annotations
 
 import math
 from typing import NamedTuple
 
+import numpy as np
+
+from sumo_apf.jit import kernel
 from sumo_apf.params import VehicleParams
 from sumo_apf.vehicle.state import EgoState
 
 State = tuple[float, float, float, float, float, float, float]
 
 _RK4_STABLE_LAMBDA_H = 2.5  # RK4's real-axis stability limit is 2.785; keep a margin
+# The kernels' signatures: the state (vx, vy, phi, r, X, Y, ax) as seven floats, the model's
+# constants as PlantConstants' array (its field order).
+_STATE = "float64, float64, float64, float64, float64, float64, float64"
+_STATE_OUT = "UniTuple(float64, 7)"
 
 
 class PlantConstants(NamedTuple):
-    """The VehicleParams that the model reads, bound once (``of``) for the hot loop."""
+    """The VehicleParams that the model reads, bound once (``of``) for the hot loop; the
+    kernels take them as one array (:meth:`array`, the fields' order)."""
     min_slip_speed_mps: float
     a_m: float
     b_m: float
@@ -61,23 +73,22 @@ class PlantConstants(NamedTuple):
                    vehicle.c_yr_npr, vehicle.mass_kg, vehicle.iz_kgm2, vehicle.drive_lag_s,
                    vehicle.brake_max_mps2, vehicle.accel_max_mps2)
 
+    def array(self) -> np.ndarray:
+        """The constants as the kernels' float64 array."""
+        return np.array(self, dtype=np.float64)
+
     def drive_command(self, a_demand: float) -> float:
         """The demand within the drive and brake limits (m/s^2), the drive lag's input."""
         return min(max(a_demand, -self.brake_max_mps2), self.accel_max_mps2)
 
 
-class HeldInput(NamedTuple):
-    """The input held over one control period: the front-wheel angle (within +-delta_max) and
-    the drive command (the demand within the drive and brake limits)."""
-    steer_rad: float
-    accel_cmd_mps2: float
-
-
+@kernel("UniTuple(float64, 3)(float64, float64, float64, float64, float64, float64[::1])")
 def body_accelerations(vx: float, vy: float, r: float, ax: float, delta: float,
-                       k: PlantConstants) -> tuple[float, float, float]:
+                       k: np.ndarray) -> tuple[float, float, float]:
     """Body-frame CG acceleration (m/s^2) and yaw acceleration (rad/s^2) from the lateral forces
-    of the linear tyres: (vx_dot - vy r, vy_dot + vx r, r_dot), eqs (34)-(35)."""
-    v_min, a_m, b_m, c_f, c_r, m, iz, _tau, _brake, _accel = k
+    of the linear tyres: (vx_dot - vy r, vy_dot + vx r, r_dot), eqs (34)-(35); k: the
+    PlantConstants array."""
+    v_min, a_m, b_m, c_f, c_r, m, iz = k[0], k[1], k[2], k[3], k[4], k[5], k[6]
     v_s = max(vx, v_min)
     alpha_f = (min(max(vx, 0.0), v_s) * delta - vy - a_m * r) / v_s  # eq (35), small delta
     alpha_r = (b_m * r - vy) / v_s                                  # eq (35)
@@ -90,10 +101,11 @@ def body_accelerations(vx: float, vy: float, r: float, ax: float, delta: float,
     return a_x, a_y, r_dot
 
 
-def _rates(vx: float, vy: float, phi: float, r: float, ax: float, u: HeldInput,
-           k: PlantConstants) -> State:
-    """x_dot = f(x, u) with the held input u (X, Y do not enter f)."""
-    delta, a_cmd = u
+@kernel(f"{_STATE_OUT}(float64, float64, float64, float64, float64, float64, float64, "
+        "float64[::1])")
+def _rates(vx: float, vy: float, phi: float, r: float, ax: float, delta: float, a_cmd: float,
+           k: np.ndarray) -> State:
+    """x_dot = f(x, u) with the held input u = (delta, drive command) (X, Y do not enter f)."""
     a_x, a_y, r_dot = body_accelerations(vx, vy, r, ax, delta, k)
     c, s = math.cos(phi), math.sin(phi)
     return (vy * r + a_x,                                          # eq (33)/(35) x
@@ -102,7 +114,7 @@ def _rates(vx: float, vy: float, phi: float, r: float, ax: float, u: HeldInput,
             r_dot,                                                 # eq (33)/(35) yaw
             vx * c - vy * s,                                       # eq (36) X_dot
             vx * s + vy * c,                                       # eq (36) Y_dot
-            (a_cmd - ax) / k.drive_lag_s)                          # first-order drive lag
+            (a_cmd - ax) / k[7])                                   # first-order drive lag
 
 
 def derivatives(x: State, u: tuple[float, float], vehicle: VehicleParams) -> State:
@@ -110,30 +122,32 @@ def derivatives(x: State, u: tuple[float, float], vehicle: VehicleParams) -> Sta
     vx, vy, phi, r, _x, _y, ax = x
     delta, a_demand = u
     k = PlantConstants.of(vehicle)
-    return _rates(vx, vy, phi, r, ax, HeldInput(delta, k.drive_command(a_demand)), k)
+    return _rates(vx, vy, phi, r, ax, delta, k.drive_command(a_demand), k.array())
 
 
-def lateral_coefficients(vx: float, vehicle: VehicleParams
-                         ) -> tuple[tuple[float, float, float, float], tuple[float, float]]:
+@kernel("UniTuple(float64, 6)(float64, float64[::1])")
+def lateral_coefficients(vx: float, k: np.ndarray
+                         ) -> tuple[float, float, float, float, float, float]:
     """The lateral dynamics at a held vx, exactly (the tyres are linear): [vy_dot, r_dot] =
     [[a_vv, a_vr], [a_rv, a_rr]] [vy, r] + [b_v, b_r] delta, eqs (33)-(35); returns
-    ((a_vv, a_vr, a_rv, a_rr), (b_v, b_r)) with the slip-speed floor of :func:`body_accelerations`."""
-    v_s = max(vx, vehicle.min_slip_speed_mps)
+    (a_vv, a_vr, a_rv, a_rr, b_v, b_r) with the slip-speed floor of :func:`body_accelerations`
+    (k: the PlantConstants array)."""
+    v_min, a, b, m, iz = k[0], k[1], k[2], k[5], k[6]
+    v_s = max(vx, v_min)
     k_delta = min(max(vx, 0.0), v_s) / v_s            # d alpha_f / d delta, eq (35)
-    m, iz, a, b = vehicle.mass_kg, vehicle.iz_kgm2, vehicle.a_m, vehicle.b_m
-    cf, cr = 2.0 * vehicle.c_yf_npr, 2.0 * vehicle.c_yr_npr  # two tyres per axle, eq (35)
+    cf, cr = 2.0 * k[3], 2.0 * k[4]                   # two tyres per axle, eq (35)
     a_vv = -(cf + cr) / (m * v_s)                     # eq (35) y: 2 (F_yf + F_yr) / m
     a_vr = -vx - (a * cf - b * cr) / (m * v_s)        # ... and -vx r of eq (33)
     a_rv = -(a * cf - b * cr) / (iz * v_s)            # eq (35) yaw: 2 (a F_yf - b F_yr) / I_z
     a_rr = -(a * a * cf + b * b * cr) / (iz * v_s)
-    return (a_vv, a_vr, a_rv, a_rr), (cf * k_delta / m, a * cf * k_delta / iz)
+    return a_vv, a_vr, a_rv, a_rr, cf * k_delta / m, a * cf * k_delta / iz
 
 
 def stiffest_rate_1ps(vehicle: VehicleParams) -> float:
     """An upper bound (1/s) of the model's fastest mode: the Frobenius norm of the lateral
     Jacobian at the slip-speed floor, or the drive lag's 1/tau."""
-    a_lat, _b = lateral_coefficients(vehicle.min_slip_speed_mps, vehicle)
-    return max(math.sqrt(sum(c * c for c in a_lat)), 1.0 / vehicle.drive_lag_s)
+    a_lat = lateral_coefficients(vehicle.min_slip_speed_mps, PlantConstants.of(vehicle).array())
+    return max(math.sqrt(sum(c * c for c in a_lat[:4])), 1.0 / vehicle.drive_lag_s)
 
 
 def stable_substeps(vehicle: VehicleParams, dt_s: float) -> float:
@@ -142,17 +156,18 @@ def stable_substeps(vehicle: VehicleParams, dt_s: float) -> float:
     return dt_s * stiffest_rate_1ps(vehicle) / _RK4_STABLE_LAMBDA_H
 
 
-def _rk4(x: State, u: HeldInput, h: float, k: PlantConstants) -> State:
+@kernel(f"{_STATE_OUT}({_STATE}, float64, float64, float64, float64[::1])")
+def _rk4(vx: float, vy: float, phi: float, r: float, px: float, py: float, ax: float,
+         delta: float, a_cmd: float, h: float, k: np.ndarray) -> State:
     """One classical Runge-Kutta step of length h (X, Y do not enter f: no stage values)."""
     half, sixth = 0.5 * h, h / 6.0
-    vx, vy, phi, r, px, py, ax = x
-    k1 = _rates(vx, vy, phi, r, ax, u, k)
+    k1 = _rates(vx, vy, phi, r, ax, delta, a_cmd, k)
     k2 = _rates(vx + half * k1[0], vy + half * k1[1], phi + half * k1[2], r + half * k1[3],
-                ax + half * k1[6], u, k)
+                ax + half * k1[6], delta, a_cmd, k)
     k3 = _rates(vx + half * k2[0], vy + half * k2[1], phi + half * k2[2], r + half * k2[3],
-                ax + half * k2[6], u, k)
+                ax + half * k2[6], delta, a_cmd, k)
     k4 = _rates(vx + h * k3[0], vy + h * k3[1], phi + h * k3[2], r + h * k3[3],
-                ax + h * k3[6], u, k)
+                ax + h * k3[6], delta, a_cmd, k)
     return (vx + sixth * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0]),
             vy + sixth * (k1[1] + 2.0 * k2[1] + 2.0 * k3[1] + k4[1]),
             phi + sixth * (k1[2] + 2.0 * k2[2] + 2.0 * k3[2] + k4[2]),
@@ -162,18 +177,31 @@ def _rk4(x: State, u: HeldInput, h: float, k: PlantConstants) -> State:
             ax + sixth * (k1[6] + 2.0 * k2[6] + 2.0 * k3[6] + k4[6]))
 
 
+@kernel(f"{_STATE_OUT}({_STATE}, float64, float64, float64, int64, float64[::1])")
+def _integrate(vx: float, vy: float, phi: float, r: float, px: float, py: float, ax: float,
+               delta: float, a_cmd: float, h: float, n: int, k: np.ndarray) -> State:
+    """n RK4 sub-steps of length h with the input held; a sub-step that ends at vx <= 0 ends
+    stopped: no reversing, no braking (the module docstring)."""
+    for _ in range(n):
+        vx, vy, phi, r, px, py, ax = _rk4(vx, vy, phi, r, px, py, ax, delta, a_cmd, h, k)
+        if vx <= 0.0:
+            vx, ax = 0.0, max(ax, 0.0)
+    return vx, vy, phi, r, px, py, ax
+
+
 class BicycleModel:
     """The ego's plant: ``step`` integrates eqs (33)-(36) over one control period."""
 
     def __init__(self, vehicle: VehicleParams):
         self.vehicle = vehicle
         self._k = PlantConstants.of(vehicle)
+        self._k_array = self._k.array()
         self._delta_max_rad = math.radians(vehicle.delta_max_deg)
+        self._substeps: dict[float, int] = {}                # dt_s -> substeps(dt_s)
 
     def substeps(self, dt_s: float) -> int:
         """RK4 sub-steps for a period dt_s: params' count, more only where RK4 would be unstable."""
         return max(self.vehicle.substeps, math.ceil(stable_substeps(self.vehicle, dt_s)))
-
 
     def step(self, state: EgoState, steer_rad: float, accel_demand_mps2: float,
              dt_s: float) -> EgoState:
@@ -181,17 +209,14 @@ class BicycleModel:
         acceleration demand held."""
         if not dt_s > 0.0:
             raise ValueError(f"dt_s must be > 0, got {dt_s!r}")
+        n = self._substeps.get(dt_s)
+        if n is None:
+            n = self._substeps[dt_s] = self.substeps(dt_s)
         delta = min(max(steer_rad, -self._delta_max_rad), self._delta_max_rad)
-        u = HeldInput(delta, self._k.drive_command(accel_demand_mps2))
-        n = self.substeps(dt_s)
-        h = dt_s / n
-        x: State = (state.vx_mps, state.vy_mps, state.yaw_rad, state.yaw_rate_rps,
-                    state.x_m, state.y_m, state.ax_mps2)
-        for _ in range(n):
-            x = _rk4(x, u, h, self._k)
-            if x[0] <= 0.0:                                  # stopped: no reversing, no braking
-                x = (0.0, x[1], x[2], x[3], x[4], x[5], max(x[6], 0.0))
-        vx, vy, phi, r, px, py, ax = x
+        vx, vy, phi, r, px, py, ax = _integrate(
+            state.vx_mps, state.vy_mps, state.yaw_rad, state.yaw_rate_rps, state.x_m,
+            state.y_m, state.ax_mps2, delta, self._k.drive_command(accel_demand_mps2),
+            dt_s / n, n, self._k_array)
         return EgoState(x_m=px, y_m=py, yaw_rad=phi, vx_mps=vx, vy_mps=vy, yaw_rate_rps=r,
                         ax_mps2=ax)
 
@@ -199,5 +224,5 @@ class BicycleModel:
         """Body-frame CG acceleration (ax, ay) in m/s^2; ay = vy_dot + vx r."""
         delta = min(max(steer_rad, -self._delta_max_rad), self._delta_max_rad)
         a_x, a_y, _ = body_accelerations(state.vx_mps, state.vy_mps, state.yaw_rate_rps,
-                                         state.ax_mps2, delta, self._k)
+                                         state.ax_mps2, delta, self._k_array)
         return a_x, a_y

@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 
 from sumo_apf.params import build_params
+from sumo_apf.vehicle import dynamics
 from sumo_apf.vehicle.dynamics import BicycleModel, PlantConstants, derivatives
 from sumo_apf.vehicle.state import EgoState
 
@@ -122,3 +123,28 @@ def test_bound_constants_are_the_vehicles_and_clip_the_demand():
     assert k._asdict() == {name: getattr(vehicle, name) for name in PlantConstants._fields}
     assert [k.drive_command(a) for a in (-9.0, -7.59, -1.0, 2.5, 3.0, 7.0)] == [
         -7.59, -7.59, -1.0, 2.5, 3.0, 3.0]
+
+
+# States (vx, vy, phi, r, X, Y, ax) and inputs (delta, drive command): cruising and steering,
+# below the slip-speed floor, at rest braking, accelerating out of a turn.
+STATES_INPUTS = [((20.0, 0.3, 0.1, 0.05, 10.0, 1.5, 0.4), (0.02, -1.0)),
+                 ((1.2, -0.05, -0.4, 0.2, -3.0, 2.0, -2.0), (0.3, -7.0)),
+                 ((0.0, 0.01, 2.5, -0.02, 0.0, 0.0, -1.0), (-0.2, -5.0)),
+                 ((33.0, -0.6, -3.0, -0.3, 500.0, -8.0, 2.5), (-0.05, 3.0))]
+
+
+@pytest.mark.parametrize(("x", "u"), STATES_INPUTS)
+def test_kernels_equal_their_plain_python(x, u):
+    """Every kernel of the model, compiled, gives its plain-Python function's numbers."""
+    k = PlantConstants.of(build_params().vehicle).array()
+    vx, vy, phi, r, px, py, ax = x
+    delta, a_cmd = u
+    cases = [(dynamics.body_accelerations, (vx, vy, r, ax, delta, k)),
+             (dynamics._rates, (vx, vy, phi, r, ax, delta, a_cmd, k)),
+             (dynamics._rk4, (*x, delta, a_cmd, 0.025, k)),
+             (dynamics._integrate, (*x, delta, a_cmd, 0.025, 40, k)),
+             (dynamics.lateral_coefficients, (vx, k))]
+    for fn, args in cases:
+        compiled, plain = fn(*args), fn.py_func(*args)
+        assert len(compiled) == len(plain)
+        np.testing.assert_allclose(compiled, plain, rtol=1e-12, atol=1e-12, err_msg=fn.__name__)
