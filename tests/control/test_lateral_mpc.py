@@ -5,11 +5,12 @@ import numpy as np
 import pytest
 import scipy.linalg
 
+from sumo_apf.control import lateral_mpc
 from sumo_apf.control.lane_change_loop import closed_loop_lane_changes
 from sumo_apf.control.lateral_mpc import LateralMpc, expm_taylor, heading_row, lateral_model
 from sumo_apf.params import build_params
 from sumo_apf.planner.plan import LC, LK, Plan
-from sumo_apf.vehicle.dynamics import derivatives
+from sumo_apf.vehicle.dynamics import PlantConstants, derivatives
 from sumo_apf.vehicle.state import EgoState
 
 DT_S = 0.05
@@ -228,3 +229,65 @@ def test_plan_of_wrong_length_is_rejected():
                  mode=LK, target_lane=0)
     with pytest.raises(ValueError, match="N_p"):
         mpc.update(EgoState(0.0, 0.0, 0.0, 20.0), short)
+
+
+def assert_kernel_matches_python(fn, *args):
+    """The compiled kernel and its plain-Python function (fn.py_func) on copies of the same
+    arguments: equal results and equal arrays written (tight tolerance)."""
+    copies = [[a.copy() if isinstance(a, np.ndarray) else a for a in args] for _ in range(2)]
+    results = [fn(*copies[0]), fn.py_func(*copies[1])]
+    if results[0] is not None:
+        np.testing.assert_allclose(results[0], results[1], rtol=1e-12, atol=1e-14)
+    for compiled, plain in zip(*copies):
+        if isinstance(compiled, np.ndarray):
+            np.testing.assert_allclose(compiled, plain, rtol=1e-12, atol=1e-14)
+    return copies[0]
+
+
+@pytest.mark.parametrize("vx", [1.5, 18.0, 35.0])
+def test_kernels_equal_their_plain_python(vx):
+    """Every kernel of the MPC's step, compiled, writes and returns its plain-Python function's
+    numbers: the exponential, the powers, the discretisation, the prediction and the QP data of
+    a lane-change state at speeds below, within and above the usual range."""
+    params = build_params()
+    n_p = params.mpc.n_p
+    k = PlantConstants.of(params.vehicle).array()
+    rng = np.random.default_rng(int(vx))
+    assert_kernel_matches_python(lateral_mpc._matmul, rng.normal(size=(3, 4)),
+                                 rng.normal(size=(4, 5)), np.empty((3, 5)))
+    van_loan = np.zeros((8, 8))
+    van_loan[:3, :4], van_loan[:4, 4:] = rng.normal(size=(3, 4)) * vx * DT_S, np.eye(4) * DT_S
+    assert_kernel_matches_python(expm_taylor, van_loan)
+    assert_kernel_matches_python(lateral_mpc._lateral_rows, vx, k, np.empty((3, 4)), np.empty(4))
+    assert_kernel_matches_python(heading_row, vx, 0.2, 0.3)
+    assert_kernel_matches_python(lateral_mpc._matrix_powers, expm_taylor(van_loan)[:4, :4].copy(),
+                                 np.empty((n_p + 1, 4, 4)))
+    maps = assert_kernel_matches_python(lateral_mpc._discretise, vx, DT_S, k,
+                                        np.empty((n_p, 5, 4)))[3]
+    du_max = math.radians(params.mpc.d_delta_max_dps) * DT_S
+    _, _, _, _, _, _, _, _, _, free, g = assert_kernel_matches_python(
+        lateral_mpc._predict, vx, 0.1, 0.04, 0.02, 1.2, 0.01, du_max, DT_S, maps,
+        np.empty((n_p, 4)), np.empty((n_p, 4)))
+    mpc = LateralMpc(params, DT_S)
+    written = assert_kernel_matches_python(
+        lateral_mpc._qp_data, free, g, rng.normal(size=n_p + 1) * 0.05,
+        np.linspace(0.0, 3.75, n_p + 1), 0.04, 0.01, 2000.0, 1000.0, 1.5, 0.2, 3.9, 0.5,
+        mpc._p_dense, mpc._a_dense, mpc._p_pattern, mpc._a_pattern, mpc._px, mpc._ax, mpc._q,
+        mpc._l, mpc._u)
+    px, ax = written[16], written[17]
+    assert np.all(np.isfinite(px)) and np.all(np.isfinite(ax)) and np.any(ax != 0.0)
+    assert_kernel_matches_python(lateral_mpc._csc_values, written[13], mpc._a_pattern,
+                                 np.empty(mpc._ax.size))
+
+
+def test_csc_values_are_scipys_data_order():
+    """The CSC values of a dense matrix are scipy's data array for the pattern's structure
+    (column by column, rows ascending), so OSQP's updates fill the right entries."""
+    rng = np.random.default_rng(3)
+    dense = rng.normal(size=(7, 5))
+    pattern = rng.random((7, 5)) < 0.5
+    out = np.empty(int(pattern.sum()))
+    lateral_mpc._csc_values(dense, pattern.astype(float), out)
+    csc = lateral_mpc._csc_pattern(pattern)
+    csc.data = out
+    np.testing.assert_array_equal(csc.toarray(), np.where(pattern, dense, 0.0))
