@@ -15,8 +15,8 @@ Speed: the rule base is defined with scikit-fuzzy (:func:`build_skfuzzy_system`)
 ``compute()`` costs milliseconds. Its control surface is therefore evaluated once on a grid (the
 same universes, memberships, rules, min/max and the exact centroid of the piecewise-linear
 aggregate, vectorised: :func:`mamdani_surface`) and looked up by piecewise-linear interpolation on
-triangles in plain floats (:class:`FuzzySurface`); :func:`compare_surrogate` measures both against
-each other. The triangles follow the surface's kinks: its pieces meet where two memberships are
+triangles (:class:`FuzzySurface`, a numba kernel: :mod:`sumo_apf.jit`); :func:`compare_surrogate`
+measures both against each other. The triangles follow the surface's kinks: its pieces meet where two memberships are
 equal, i.e. on the diagonals of each square between neighbouring peaks (and on half-way lines,
 which are grid lines), so each grid cell is split along the diagonal that lies on a kink.
 The grid of the default rule base and ranges ships compiled (``sumo_apf/data/fuzzy_surface.npz``,
@@ -44,6 +44,7 @@ from pathlib import Path
 import numpy as np
 
 from sumo_apf.control.fuzzy_rules import RULE_TABLES, TERMS
+from sumo_apf.jit import kernel
 from sumo_apf.params import FuzzyPidParams, Params
 
 OUTPUTS: tuple[str, ...] = ("dkp", "dki", "dkd")
@@ -204,52 +205,55 @@ def ship_surface(fuzzy: FuzzyPidParams, path: Path) -> None:
         np.savez_compressed(f, grid=grid, key=np.array(surface_key(fuzzy)))
 
 
+@kernel("UniTuple(float64, 3)(float64[:, :, ::1], float64, float64, float64, float64, int64)")
+def _surface_lookup(grids: np.ndarray, e: float, ec: float, e_max: float, ec_max: float,
+                    cells_per_term: int) -> tuple[float, float, float]:
+    """(dkp, dki, dkd) at (e, ec), clipped to [-e_max, e_max] x [-ec_max, ec_max], from the
+    grids (3, n, n): piecewise-linear interpolation on the triangle of the cell that holds the
+    point (the module docstring: the cells split along the diagonal on the surface's kink)."""
+    n = grids.shape[1]
+    fe = (min(max(e, -e_max), e_max) + e_max) * ((n - 1) / (2.0 * e_max))
+    fc = (min(max(ec, -ec_max), ec_max) + ec_max) * ((n - 1) / (2.0 * ec_max))
+    i = min(int(fe), n - 2)
+    j = min(int(fc), n - 2)
+    u = fe - i
+    v = fc - j
+    m = cells_per_term
+    out = np.empty(3)
+    for o in range(3):
+        g = grids[o]
+        if i % m + j % m == m - 1:          # kink on the anti-diagonal (i+1, j)-(i, j+1)
+            v10, v01 = g[i + 1, j], g[i, j + 1]
+            if u + v <= 1.0:
+                v00 = g[i, j]
+                out[o] = v00 + u * (v10 - v00) + v * (v01 - v00)
+            else:
+                v11 = g[i + 1, j + 1]
+                out[o] = v11 + (1.0 - u) * (v01 - v11) + (1.0 - v) * (v10 - v11)
+        else:                               # main diagonal (i, j)-(i+1, j+1)
+            v00, v11 = g[i, j], g[i + 1, j + 1]
+            if u >= v:
+                v10 = g[i + 1, j]
+                out[o] = v00 + u * (v10 - v00) + v * (v11 - v10)
+            else:
+                v01 = g[i, j + 1]
+                out[o] = v00 + v * (v01 - v00) + u * (v11 - v01)
+    return out[0], out[1], out[2]
+
+
 class FuzzySurface:
     """The compiled control surface: ``surface(e, ec) -> (dkp, dki, dkd)`` in plain floats."""
 
     def __init__(self, fuzzy: FuzzyPidParams):
-        n = _SURFACE_POINTS
         ranges = _half_ranges(fuzzy)
         self._e_max, self._ec_max = ranges["e"], ranges["ec"]
-        self._n = n
-        self._e_scale = (n - 1) / (2.0 * self._e_max)
-        self._ec_scale = (n - 1) / (2.0 * self._ec_max)
-        self._cells_per_term = (n - 1) // 6
-        self._grids = tuple(g.ravel().tolist() for g in surface_grid(fuzzy))   # index i * n + j
+        self._cells_per_term = (_SURFACE_POINTS - 1) // 6
+        self._grids = np.ascontiguousarray(surface_grid(fuzzy), dtype=np.float64)  # (3, n, n)
 
     def __call__(self, e: float, ec: float) -> tuple[float, float, float]:
         """Piecewise-linear interpolation on the triangle of the cell that holds (e, ec)."""
-        n = self._n
-        fe = (min(max(e, -self._e_max), self._e_max) + self._e_max) * self._e_scale
-        fc = (min(max(ec, -self._ec_max), self._ec_max) + self._ec_max) * self._ec_scale
-        i = min(int(fe), n - 2)
-        j = min(int(fc), n - 2)
-        u = fe - i
-        v = fc - j
-        k = i * n + j
-        m = self._cells_per_term
-        out = []
-        if i % m + j % m == m - 1:              # kink on the anti-diagonal (i+1, j)-(i, j+1)
-            lower = u + v <= 1.0
-            for g in self._grids:
-                v10, v01 = g[k + n], g[k + 1]
-                if lower:
-                    v00 = g[k]
-                    out.append(v00 + u * (v10 - v00) + v * (v01 - v00))
-                else:
-                    v11 = g[k + n + 1]
-                    out.append(v11 + (1.0 - u) * (v01 - v11) + (1.0 - v) * (v10 - v11))
-        else:                                   # main diagonal (i, j)-(i+1, j+1)
-            upper = u >= v
-            for g in self._grids:
-                v00, v11 = g[k], g[k + n + 1]
-                if upper:
-                    v10 = g[k + n]
-                    out.append(v00 + u * (v10 - v00) + v * (v11 - v10))
-                else:
-                    v01 = g[k + 1]
-                    out.append(v00 + v * (v01 - v00) + u * (v11 - v01))
-        return out[0], out[1], out[2]
+        return _surface_lookup(self._grids, e, ec, self._e_max, self._ec_max,
+                               self._cells_per_term)
 
 
 @functools.lru_cache(maxsize=8)

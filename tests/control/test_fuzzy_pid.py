@@ -168,3 +168,16 @@ def test_ship_surface_writes_grid_and_key(tmp_path, monkeypatch):
     grid = fuzzy_pid._shipped_grid(surface_key(fuzzy))
     assert grid is not None and grid.shape == (3, 241, 241)
     assert fuzzy_pid._shipped_grid(surface_key(build_params().fuzzy)) is None
+
+
+def test_lookup_kernel_equals_its_plain_python():
+    """The compiled surface lookup gives its plain-Python function's numbers at random points,
+    the grid's nodes, both kinds of triangle and beyond the universe (clipped)."""
+    fuzzy = build_params().fuzzy
+    grids = np.ascontiguousarray(surface_grid(fuzzy))
+    rng = np.random.default_rng(1)
+    points = [*rng.uniform(-7.0, 7.0, (200, 2)), (0.0, 0.0), (6.0, -6.0), (2.0, 1.0), (-9.0, 9.0)]
+    kernel = fuzzy_pid._surface_lookup
+    for e, ec in points:
+        args = (grids, float(e), float(ec), fuzzy.e_range_mps, fuzzy.ec_range_mps2, 40)
+        np.testing.assert_allclose(kernel(*args), kernel.py_func(*args), rtol=1e-13, atol=1e-15)
