@@ -60,6 +60,10 @@ _TAYLOR_ORDER = 8  # with ||M dt|| / 2^s <= 0.5 the truncation error is below 1e
 # The vx part of the discretised model (eq 38) is reused while vx stays within this of the
 # speed it was made at (module docstring, "Cost"); an accuracy bound like _TAYLOR_ORDER.
 _VX_TOLERANCE_MPS = 1e-3
+# OSQP's settings besides the iteration cap (MpcParams.max_iter), chosen by measurement (module
+# docstring, "OSQP settings"); no time_limit (OSQP's default 1e10 s: none).
+_OSQP_SETTINGS = dict(eps_abs=1e-3, eps_rel=1e-3, warm_starting=True, polishing=False,
+                      adaptive_rho_interval=25, check_termination=10, scaling=1, alpha=1.2)
 
 
 @dataclass(frozen=True)
@@ -339,12 +343,8 @@ class LateralMpc:
             self._solver = osqp.OSQP()
             p_csc, a_csc = self._p_csc.copy(), self._a_csc.copy()
             p_csc.data, a_csc.data = self._px.copy(), self._ax.copy()
-            # OSQP's default tolerances; a fixed adaptive-rho interval (not OSQP's timed
-            # "automatic" one) and the default time_limit (1e10 s: none).
             self._solver.setup(p_csc, self._q, a_csc, self._l, self._u, verbose=False,
-                               warm_starting=True, polishing=False,
-                               max_iter=mp.max_iter, eps_abs=1e-3, eps_rel=1e-3,
-                               adaptive_rho_interval=25, check_termination=5)
+                               max_iter=mp.max_iter, **_OSQP_SETTINGS)
         else:
             self._solver.update(q=self._q, l=self._l, u=self._u, Px=self._px, Ax=self._ax)
         res = self._solver.solve(raise_error=False)
