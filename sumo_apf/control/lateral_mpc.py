@@ -38,6 +38,26 @@ Choices where the paper is silent or differs:
   first update after construction or reset, from real data, so its scaling fits) and then only
   updated with a fixed sparsity pattern, warm-started; no wall-clock limit, a fixed adaptive-rho
   interval, so results do not depend on machine load.
+
+OSQP settings (``_OSQP_SETTINGS``), chosen by measurement: the QPs of 4 closed-loop episodes of
+the bench scenario (20 s, 1200 and 300 veh/h/lane, seeds 0 and 1: 1600 QPs) and of the
+lane-change loop at 10, 20, 30 m/s (720 QPs, the soft bounds active) were recorded and replayed
+in sequence (warm-started) with each candidate, update + solve timed per step (the least of 3
+replays), the first move compared with a reference solve (eps 1e-10, polished):
+
+- before (eps 1e-3, scaling 10, alpha 1.6, termination checked every 5 iterations, adaptive rho
+  every 25): median 56 / 62 us, p99 85 / 135 us (bench / lane change), first move within
+  5.5e-5 / 5.0e-4 rad of the reference;
+- chosen (scaling 1, alpha 1.2, check every 10): median 36 / 36 us, p99 49 / 37 us, within
+  2.0e-5 / 3.7e-5 rad; every QP solved.
+
+OSQP redoes its Ruiz scaling at every update of P (each step): ~2 us per scaling iteration
+(bench median 35, 46, 56, 76 us at 0, 5, 10, 20 iterations); one iteration keeps the accuracy
+(none: 2.1e-4 rad). alpha 1.2 converges in fewer iterations (lane change p99 50 -> 37 us). The
+others did not pay: adaptive rho off left 1 % unsolved (median 103 us); its interval 50 or 100,
+sigma 1e-4, rho 0.01 or 1 changed < 1 us; no warm start +7 us, polishing +6 us, eps 1e-4 +7 us;
+eps 1e-2 saved 7 us at 8 times the error. What stays is ~20 us per step of OSQP's Python
+wrapper and KKT refactorisation plus ~1.4 us per iteration.
 """
 from __future__ import annotations
 
