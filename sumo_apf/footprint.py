@@ -20,15 +20,18 @@ turning headings; the motion is sampled so that no point of one moves more than 
 relative to the other between samples, so contact the steps themselves would miss (a car passed
 through in one step: "tunnelling") is caught wherever the footprints overlap by more than about
 that resolution.
+
+The tests run in numba kernels (:mod:`sumo_apf.jit`), one rectangle against many: the public
+functions broadcast the fields to arrays and call them.
 """
 from __future__ import annotations
 
-import functools
 import math
 from typing import NamedTuple
 
 import numpy as np
 
+from sumo_apf.jit import kernel
 from sumo_apf.params import VehicleParams
 
 # local corner coordinates in half lengths / half widths, counter-clockwise from the rear-right
@@ -74,85 +77,211 @@ def corners(x_m, y_m, yaw_rad, length_m, width_m) -> np.ndarray:
     return out
 
 
-def half_extents(yaw_rad, length_m, width_m) -> tuple[np.ndarray, np.ndarray]:
-    """Half sizes (along X, along Y) of the axis-aligned box that bounds each oriented rectangle."""
+def _columns(fields: tuple) -> tuple[tuple[int, ...], list[np.ndarray]]:
+    """Fields of rectangles broadcast together: their common shape and the fields as
+    C-contiguous float arrays of one dimension (what the kernels take)."""
+    arrays = [np.asarray(v, dtype=float) for v in fields]
+    shape = max(arrays, key=np.ndim).shape
+    if any(a.shape != shape and a.ndim for a in arrays):  # else only numbers to repeat
+        arrays = list(np.broadcast_arrays(*arrays))
+        shape = arrays[0].shape
+    size = math.prod(shape)
+    return shape, [a.ravel() if a.ndim else np.full(size, a) for a in arrays]
+
+
+def _floats(rect: tuple) -> list[float]:
+    """One rectangle's fields as floats (what the kernels take)."""
+    return [float(v) for v in rect]
+
+
+def half_extents(yaw_rad, length_m, width_m) -> tuple:
+    """Half sizes (along X, along Y) of the axis-aligned box that bounds each oriented rectangle:
+    floats for one rectangle given by numbers, else arrays of the arguments' broadcast shape."""
     if type(yaw_rad) is float and type(length_m) is float and type(width_m) is float:
-        return _one_half_extents(yaw_rad, length_m, width_m)
-    return _half_extents(yaw_rad, length_m, width_m)
+        return _half_extents(yaw_rad, length_m, width_m)  # the ego's: the hot path
+    shape, cols = _columns((yaw_rad, length_m, width_m))
+    if not shape:
+        return _half_extents(*(float(c[0]) for c in cols))
+    hx, hy = _half_extents_of(*cols)
+    return hx.reshape(shape), hy.reshape(shape)
 
 
-@functools.lru_cache(maxsize=16)
-def _one_half_extents(yaw_rad: float, length_m: float, width_m: float) -> tuple[np.ndarray, np.ndarray]:
-    """:func:`half_extents` of one rectangle given by floats (the ego's, asked for several times a
-    step), remembered: the same numbers as the arrays' form."""
-    return _half_extents(yaw_rad, length_m, width_m)
-
-
-def _half_extents(yaw_rad, length_m, width_m) -> tuple[np.ndarray, np.ndarray]:
-    """:func:`half_extents`, computed."""
-    c = np.abs(np.cos(yaw_rad))
-    s = np.abs(np.sin(yaw_rad))
-    hl = 0.5 * np.asarray(length_m, dtype=float)
-    hw = 0.5 * np.asarray(width_m, dtype=float)
+@kernel("UniTuple(float64, 2)(float64, float64, float64)")
+def _half_extents(yaw_rad, length_m, width_m):
+    """:func:`half_extents` of one rectangle."""
+    c = abs(math.cos(yaw_rad))
+    s = abs(math.sin(yaw_rad))
+    hl = 0.5 * length_m
+    hw = 0.5 * width_m
     return c * hl + s * hw, s * hl + c * hw
 
 
-def _corners_in_frames(a: tuple, b: tuple) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """b's corners in a's body frame and a's corners in each b's body frame, as coordinates
-    X, Y of shape (4 corners, 2 sets, ...), and the half sizes (2, ...) of the box each set is
-    tested against (a's, then b's)."""
-    a_x, a_y, a_yaw, a_length, a_width = a
-    b_x, b_y, b_yaw, b_length, b_width = b
+@kernel("UniTuple(float64[::1], 2)(float64[::1], float64[::1], float64[::1])")
+def _half_extents_of(yaw_rad, length_m, width_m):
+    """:func:`half_extents` of rectangles (arrays of one shape)."""
+    hx = np.empty(yaw_rad.size)
+    hy = np.empty(yaw_rad.size)
+    for i in range(yaw_rad.size):
+        hx[i], hy[i] = _half_extents(yaw_rad[i], length_m[i], width_m[i])
+    return hx, hy
+
+
+@kernel("void(float64, float64, float64, float64, float64, float64, float64, float64, float64, "
+        "float64, float64[:, ::1])")
+def _corners_in_frames(a_x, a_y, a_yaw, a_length, a_width, b_x, b_y, b_yaw, b_length, b_width,
+                       out):
+    """b's corners in a's body frame (``out[0]``) and a's corners in b's (``out[1]``): each row
+    the four corners' X, their Y, then the half sizes of the box the set is tested against."""
     ca, sa = math.cos(a_yaw), math.sin(a_yaw)
-    dx = np.asarray(b_x, dtype=float) - a_x
-    dy = np.asarray(b_y, dtype=float) - a_y
-    rel = np.asarray(b_yaw, dtype=float) - a_yaw
-    cx = ca * dx + sa * dy                                # b's centre in a's frame
+    dx, dy = b_x - a_x, b_y - a_y
+    cx = ca * dx + sa * dy                                  # b's centre in a's frame
     cy = ca * dy - sa * dx
-    c, s = np.cos(rel), np.sin(rel)                       # b's heading in a's frame
-    m = np.empty((12,) + cx.shape)
-    m[0], m[1] = cx, -(cx * c + cy * s)                   # centre x; a's centre in b's frame is
-    m[2], m[3] = cy, cx * s - cy * c                      # -(cx, cy) rotated by minus the heading
-    m[4], m[5] = s, -s                                    # sine of the set's heading in the frame
-    m[6], m[7], m[8] = b_length, a_length, b_length      # lengths: points m[6:8], box m[7:9]
-    m[9], m[10], m[11] = b_width, a_width, b_width        # widths: points m[9:11], box m[10:12]
-    m[6:] *= 0.5
-    centre_x, centre_y, sin, hl, hw = m[0:2], m[2:4], m[4:6], m[6:8], m[9:11]
-    lx = hl * _UNIT_X.reshape((4,) + (1,) * hl.ndim)
-    ly = hw * _UNIT_Y.reshape((4,) + (1,) * hw.ndim)
-    return centre_x + c * lx - sin * ly, centre_y + sin * lx + c * ly, m[7:9], m[10:12]
+    rel = b_yaw - a_yaw
+    c, s = math.cos(rel), math.sin(rel)                     # b's heading in a's frame
+    # per set: centre (a's centre in b's frame is -(cx, cy) rotated by minus the heading), sine
+    # of its heading in the frame, the points' half sizes, the box's
+    sets = ((cx, cy, s, b_length, b_width, a_length, a_width),
+            (-(cx * c + cy * s), cx * s - cy * c, -s, a_length, a_width, b_length, b_width))
+    for k in range(2):
+        centre_x, centre_y, sin, length, width, box_length, box_width = sets[k]
+        for i in range(4):
+            lx = 0.5 * length * _UNIT_X[i]
+            ly = 0.5 * width * _UNIT_Y[i]
+            out[k, i] = centre_x + c * lx - sin * ly
+            out[k, 4 + i] = centre_y + sin * lx + c * ly
+        out[k, 8] = 0.5 * box_length
+        out[k, 9] = 0.5 * box_width
 
 
-def _overlaps(x: np.ndarray, y: np.ndarray, box_x: np.ndarray, box_y: np.ndarray) -> np.ndarray:
-    """Separating axis test on the four edge normals: each point set against its box's axes."""
-    sep = ((x.min(axis=0) > box_x) | (x.max(axis=0) < -box_x)
-           | (y.min(axis=0) > box_y) | (y.max(axis=0) < -box_y))
-    return ~(sep[0] | sep[1])
+@kernel("boolean(float64[:, ::1])")
+def _overlaps(frames):
+    """Separating axis test on the four edge normals: each point set of
+    :func:`_corners_in_frames` against its box's axes."""
+    for k in range(2):
+        x, y = frames[k, 0:4], frames[k, 4:8]
+        box_x, box_y = frames[k, 8], frames[k, 9]
+        if x.min() > box_x or x.max() < -box_x or y.min() > box_y or y.max() < -box_y:
+            return False
+    return True
+
+
+@kernel("float64(float64[:, ::1])")
+def _gap(frames):
+    """The distance of :func:`_corners_in_frames`' two rectangles: 0 where they overlap, else
+    the smallest corner-to-box distance (the excess of |coordinate| over the box half size)."""
+    if _overlaps(frames):
+        return 0.0
+    d2 = math.inf
+    for k in range(2):
+        for i in range(4):
+            ex = max(abs(frames[k, i]) - frames[k, 8], 0.0)
+            ey = max(abs(frames[k, 4 + i]) - frames[k, 9], 0.0)
+            d2 = min(d2, ex * ex + ey * ey)
+    return math.sqrt(d2)
+
+
+_ONE_AGAINST_MANY = ("(float64, float64, float64, float64, float64, float64[::1], float64[::1], "
+                     "float64[::1], float64[::1], float64[::1])")
+
+
+@kernel("boolean[::1]" + _ONE_AGAINST_MANY)
+def _overlaps_of(a_x, a_y, a_yaw, a_length, a_width, x, y, yaw, length, width):
+    """:func:`overlaps` of one rectangle (floats) and rectangles (arrays of one shape)."""
+    frames = np.empty((2, 10))
+    hit = np.empty(x.size, dtype=np.bool_)
+    for j in range(x.size):
+        _corners_in_frames(a_x, a_y, a_yaw, a_length, a_width, x[j], y[j], yaw[j], length[j],
+                           width[j], frames)
+        hit[j] = _overlaps(frames)
+    return hit
+
+
+@kernel("float64[::1]" + _ONE_AGAINST_MANY)
+def _distances(a_x, a_y, a_yaw, a_length, a_width, x, y, yaw, length, width):
+    """:func:`distance` of one rectangle (floats) and rectangles (arrays of one shape)."""
+    frames = np.empty((2, 10))
+    gap = np.empty(x.size)
+    for j in range(x.size):
+        _corners_in_frames(a_x, a_y, a_yaw, a_length, a_width, x[j], y[j], yaw[j], length[j],
+                           width[j], frames)
+        gap[j] = _gap(frames)
+    return gap
 
 
 def overlaps(a: Rect | tuple, b: Rect | tuple) -> np.ndarray:
     """Whether the rectangle ``a`` (float fields) overlaps or touches each rectangle of ``b``."""
-    return _overlaps(*_corners_in_frames(a, b))
+    shape, cols = _columns(b)
+    return _overlaps_of(*_floats(a), *cols).reshape(shape)
 
 
 def distance(a: Rect | tuple, b: Rect | tuple) -> np.ndarray:
     """Smallest distance (m) between rectangle ``a`` (float fields) and each rectangle of ``b``;
     0 exactly where they touch or overlap (so ``distance(a, b) == 0`` is :func:`overlaps`)."""
-    x, y, box_x, box_y = _corners_in_frames(a, b)
-    # point-to-box distance of every corner: the excess of |coordinate| over the box half size
-    ex = np.maximum(np.abs(x) - box_x, 0.0)
-    ey = np.maximum(np.abs(y) - box_y, 0.0)
-    d2 = (ex * ex + ey * ey).min(axis=0)
-    return np.where(_overlaps(x, y, box_x, box_y), 0.0, np.sqrt(np.minimum(d2[0], d2[1])))
+    shape, cols = _columns(b)
+    return _distances(*_floats(a), *cols).reshape(shape)
 
 
-def _interpolate(r0: tuple, r1: tuple, f: float) -> tuple:
-    """The rectangle(s) a fraction ``f`` of the way from ``r0`` to ``r1`` (heading the short way)."""
-    x0, y0, yaw0, length, width = r0
-    x1, y1, yaw1 = r1[:3]
-    dyaw = np.remainder(np.asarray(yaw1) - yaw0 + math.pi, 2.0 * math.pi) - math.pi
-    return (x0 + f * (np.asarray(x1) - x0), y0 + f * (np.asarray(y1) - y0), yaw0 + f * dyaw,
-            length, width)
+@kernel("float64(float64)")
+def _turn(dyaw_rad):
+    """A heading change the short way round, in [-pi, pi)."""
+    return (dyaw_rad + math.pi) % (2.0 * math.pi) - math.pi
+
+
+@kernel("UniTuple(float64, 3)(float64, float64, float64, float64, float64, float64, float64)")
+def _interpolate(x0_m, y0_m, yaw0_rad, x1_m, y1_m, yaw1_rad, f):
+    """The pose a fraction ``f`` of the way from pose 0 to pose 1 (heading the short way)."""
+    return (x0_m + f * (x1_m - x0_m), y0_m + f * (y1_m - y0_m),
+            yaw0_rad + f * _turn(yaw1_rad - yaw0_rad))
+
+
+@kernel("boolean[::1](float64, float64, float64, float64, float64, float64, float64, float64, "
+        "float64[::1], float64[::1], float64[::1], float64[::1], float64[::1], float64[::1], "
+        "float64[::1], float64[::1], float64)")
+def _swept_contact(a_x0, a_y0, a_yaw0, a_length, a_width, a_x1, a_y1, a_yaw1,
+                   x0, y0, yaw0, length, width, x1, y1, yaw1, resolution_m):
+    """:func:`swept_contact` of one rectangle (floats: its first pose and size, its last pose)
+    and rectangles (arrays of one shape: first poses, sizes, last poses)."""
+    frames = np.empty((2, 10))
+    hit = np.zeros(x0.size, dtype=np.bool_)
+    near = np.zeros(x0.size, dtype=np.bool_)
+    ra = 0.5 * math.hypot(a_length, a_width)
+    turn_a = abs(_turn(a_yaw1 - a_yaw0)) * ra
+    motion = 0.0  # the largest relative motion of a candidate
+    for j in range(x0.size):
+        _corners_in_frames(a_x0, a_y0, a_yaw0, a_length, a_width, x0[j], y0[j], yaw0[j],
+                           length[j], width[j], frames)
+        if _overlaps(frames):
+            hit[j] = True
+            continue
+        _corners_in_frames(a_x1, a_y1, a_yaw1, a_length, a_width, x1[j], y1[j], yaw1[j],
+                           length[j], width[j], frames)
+        if _overlaps(frames):
+            hit[j] = True
+            continue
+        # a candidate: the boxes bounding each one's whole motion (its centre's path widened by
+        # its half-diagonal, which bounds it at any heading) overlap
+        rb = 0.5 * math.hypot(length[j], width[j])
+        if (min(x0[j], x1[j]) - rb <= max(a_x0, a_x1) + ra
+                and max(x0[j], x1[j]) + rb >= min(a_x0, a_x1) - ra
+                and min(y0[j], y1[j]) - rb <= max(a_y0, a_y1) + ra
+                and max(y0[j], y1[j]) + rb >= min(a_y0, a_y1) - ra):
+            near[j] = True
+            rel = math.hypot((a_x1 - a_x0) - (x1[j] - x0[j]), (a_y1 - a_y0) - (y1[j] - y0[j]))
+            motion = max(motion, rel + turn_a + abs(_turn(yaw1[j] - yaw0[j])) * rb)
+    n = int(math.ceil(motion / resolution_m))  # samples, one count for every candidate
+    for j in range(x0.size):
+        if not near[j]:
+            continue
+        for k in range(1, n):
+            f = k / n
+            ax, ay, ayaw = _interpolate(a_x0, a_y0, a_yaw0, a_x1, a_y1, a_yaw1, f)
+            bx, by, byaw = _interpolate(x0[j], y0[j], yaw0[j], x1[j], y1[j], yaw1[j], f)
+            _corners_in_frames(ax, ay, ayaw, a_length, a_width, bx, by, byaw, length[j],
+                               width[j], frames)
+            if _overlaps(frames):
+                hit[j] = True
+                break
+    return hit
 
 
 def swept_contact(a0: tuple, a1: tuple, b0: tuple, b1: tuple, resolution_m: float) -> np.ndarray:
@@ -160,31 +289,5 @@ def swept_contact(a0: tuple, a1: tuple, b0: tuple, b1: tuple, resolution_m: floa
     ``b`` moving from ``b0`` to ``b1`` (array fields, same sizes at both ends) touch at a sample of
     the step, both ends included; samples spaced by at most ``resolution_m`` of relative motion
     (centre displacement plus heading change times half-diagonal)."""
-    b0 = tuple(np.asarray(v, dtype=float) for v in b0)
-    b1 = tuple(np.asarray(v, dtype=float) for v in b1)
-    hit = overlaps(a0, b0) | overlaps(a1, b1)
-    # candidates: boxes bounding each one's whole motion (its centre's path widened by its
-    # half-diagonal, which bounds it at any heading) overlap
-    ra = 0.5 * math.hypot(a0[3], a0[4])
-    rb = 0.5 * np.hypot(b0[3], b0[4])
-    near = ~hit
-    for axis in (0, 1):
-        a_lo, a_hi = min(a0[axis], a1[axis]) - ra, max(a0[axis], a1[axis]) + ra
-        near &= (np.minimum(b0[axis], b1[axis]) - rb <= a_hi) \
-            & (np.maximum(b0[axis], b1[axis]) + rb >= a_lo)
-    idx = np.flatnonzero(near)
-    if idx.size == 0:
-        return hit
-    c0 = tuple(v[idx] for v in b0)
-    c1 = tuple(v[idx] for v in b1)
-    rel = np.hypot((a1[0] - a0[0]) - (c1[0] - c0[0]), (a1[1] - a0[1]) - (c1[1] - c0[1]))
-    turn_a = abs(math.remainder(a1[2] - a0[2], math.tau)) * 0.5 * math.hypot(a0[3], a0[4])
-    turn_b = np.abs(np.remainder(c1[2] - c0[2] + math.pi, math.tau) - math.pi) \
-        * 0.5 * np.hypot(c0[3], c0[4])
-    n = int(math.ceil(float((rel + turn_a + turn_b).max()) / resolution_m))
-    found = np.zeros(idx.size, dtype=bool)
-    for k in range(1, n):
-        f = k / n
-        found |= overlaps(_interpolate(a0, a1, f), _interpolate(c0, c1, f))
-    hit[idx] = found
-    return hit
+    shape, cols = _columns(tuple(b0) + tuple(b1[:3]))
+    return _swept_contact(*_floats(a0), *_floats(a1[:3]), *cols, float(resolution_m)).reshape(shape)

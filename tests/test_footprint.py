@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 
 from sumo_apf.footprint import Rect, corners, distance, half_extents, overlaps
+from tests.compiled import assert_compiled_matches_python
 
 SQRT2 = math.sqrt(2.0)
 
@@ -193,3 +194,49 @@ def test_swept_contact_catches_a_corner_clipped_while_turning():
     assert swept_contact(a0, a1, other, other, 0.05).tolist() == [True]
     higher = _rects((0.0, 2.45 + 0.9, 0.0, 4.5, 1.8))  # above 2.42 m: never touched
     assert swept_contact(a0, a1, higher, higher, 0.05).tolist() == [False]
+
+
+# the compiled kernels against their plain-Python functions
+
+
+def _random_rects(rng, n):
+    return (rng.uniform(-8, 8, n), rng.uniform(-6, 6, n), rng.uniform(-math.pi, math.pi, n),
+            rng.uniform(0.5, 12.0, n), rng.uniform(0.5, 3.0, n))
+
+
+def test_geometry_kernels_match_plain_python():
+    from sumo_apf import footprint as fp
+
+    rng = np.random.default_rng(11)
+    others = _random_rects(rng, 200)
+    ego = (1.0, -0.5, 0.3, 4.5, 1.8)
+    hx, _ = assert_compiled_matches_python(fp._half_extents_of, *others[2:])
+    assert hx.shape == (200,) and (hx > 0.0).all()
+    assert_compiled_matches_python(fp._half_extents, -2.1, 4.5, 1.8)
+    hit = assert_compiled_matches_python(fp._overlaps_of, *ego, *others)
+    gap = assert_compiled_matches_python(fp._distances, *ego, *others)
+    assert 20 < hit.sum() < 180 and ((gap == 0.0) == hit).all()
+    for j in range(0, 200, 25):
+        pair = (*ego, *(float(f[j]) for f in others))
+        assert_compiled_matches_python(fp._corners_in_frames, *pair, np.empty((2, 10)))
+        out = np.empty((2, 10))
+        fp._corners_in_frames(*pair, out)
+        assert assert_compiled_matches_python(fp._overlaps, out) == hit[j]
+        assert assert_compiled_matches_python(fp._gap, out) == pytest.approx(gap[j], abs=1e-12)
+    for dyaw in (-7.0, -math.pi, 0.0, 3.0, 6.5):
+        assert abs(assert_compiled_matches_python(fp._turn, dyaw)) <= math.pi
+    x, y, yaw = assert_compiled_matches_python(fp._interpolate, 0.0, 1.0, 3.0, 2.0, 3.0, -3.0, 0.25)
+    assert (x, y) == pytest.approx((0.5, 1.5)) and yaw == pytest.approx(3.0 + 0.25 * (2 * math.pi - 6.0))
+
+
+def test_swept_contact_kernel_matches_plain_python():
+    from sumo_apf import footprint as fp
+
+    rng = np.random.default_rng(5)
+    n = 60
+    b0 = _random_rects(rng, n)
+    b1 = (b0[0] + rng.uniform(-3, 3, n), b0[1] + rng.uniform(-1, 1, n), b0[2] + rng.uniform(-0.5, 0.5, n))
+    a0, a1 = (-6.0, 0.0, 0.1, 4.5, 1.8), (6.0, 0.5, -0.2)
+    hit = assert_compiled_matches_python(fp._swept_contact, *a0, *a1, *b0, *b1, 0.05)
+    ends = fp.overlaps(a0, b0) | fp.overlaps((*a1, 4.5, 1.8), (*b1, *b0[3:]))
+    assert (hit >= ends).all() and hit.sum() > ends.sum()  # contact between the ends found too
