@@ -98,17 +98,17 @@ def half_extents(yaw_rad, length_m, width_m) -> tuple:
     """Half sizes (along X, along Y) of the axis-aligned box that bounds each oriented rectangle:
     floats for one rectangle given by numbers, else arrays of the arguments' broadcast shape."""
     if type(yaw_rad) is float and type(length_m) is float and type(width_m) is float:
-        return _half_extents(yaw_rad, length_m, width_m)  # the ego's: the hot path
+        return box_half_extents(yaw_rad, length_m, width_m)  # the ego's: the hot path
     shape, cols = _columns((yaw_rad, length_m, width_m))
     if not shape:
-        return _half_extents(*(float(c[0]) for c in cols))
+        return box_half_extents(*(float(c[0]) for c in cols))
     hx, hy = _half_extents_of(*cols)
     return hx.reshape(shape), hy.reshape(shape)
 
 
 @kernel("UniTuple(float64, 2)(float64, float64, float64)")
-def _half_extents(yaw_rad, length_m, width_m):
-    """:func:`half_extents` of one rectangle."""
+def box_half_extents(yaw_rad, length_m, width_m):
+    """:func:`half_extents` of one rectangle (the kernel other kernels call)."""
     c = abs(math.cos(yaw_rad))
     s = abs(math.sin(yaw_rad))
     hl = 0.5 * length_m
@@ -122,7 +122,7 @@ def _half_extents_of(yaw_rad, length_m, width_m):
     hx = np.empty(yaw_rad.size)
     hy = np.empty(yaw_rad.size)
     for i in range(yaw_rad.size):
-        hx[i], hy[i] = _half_extents(yaw_rad[i], length_m[i], width_m[i])
+        hx[i], hy[i] = box_half_extents(yaw_rad[i], length_m[i], width_m[i])
     return hx, hy
 
 

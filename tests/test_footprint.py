@@ -212,7 +212,7 @@ def test_geometry_kernels_match_plain_python():
     ego = (1.0, -0.5, 0.3, 4.5, 1.8)
     hx, _ = assert_compiled_matches_python(fp._half_extents_of, *others[2:])
     assert hx.shape == (200,) and (hx > 0.0).all()
-    assert_compiled_matches_python(fp._half_extents, -2.1, 4.5, 1.8)
+    assert_compiled_matches_python(fp.box_half_extents, -2.1, 4.5, 1.8)
     hit = assert_compiled_matches_python(fp._overlaps_of, *ego, *others)
     gap = assert_compiled_matches_python(fp._distances, *ego, *others)
     assert 20 < hit.sum() < 180 and ((gap == 0.0) == hit).all()

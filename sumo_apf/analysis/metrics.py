@@ -23,7 +23,8 @@ import numpy as np
 
 from sumo_apf.analysis.conflicts import CONFLICT_METRICS, as_arrays
 from sumo_apf.angles import wrap_angle
-from sumo_apf.footprint import Rect, half_extents
+from sumo_apf.footprint import Rect, box_half_extents, half_extents
+from sumo_apf.jit import kernel
 from sumo_apf.params import VehicleParams
 
 #: metrics.csv / episodes.csv: the episode measures, in the documented order (keys of episode_metrics)
@@ -93,20 +94,27 @@ def leader(ego: Rect, others: Rect, speed_mps) -> tuple[float, float]:
     The ego's footprint by floats (centre, heading, size), the others' by arrays of shape (N,)
     with their speeds; Y extents are those of the footprints' axis-aligned bounding boxes, so a
     vehicle straddling two lanes leads in both."""
-    ego_x_m, ego_y_m, ego_yaw_rad, ego_length_m, ego_width_m = ego
-    x_m, y_m, yaw_rad, length_m, width_m = others
-    ego_hx, ego_hy = half_extents(ego_yaw_rad, ego_length_m, ego_width_m)
-    x = np.asarray(x_m, dtype=float)
-    yaw = np.asarray(yaw_rad, dtype=float)
-    hx, hy = half_extents(yaw, length_m, width_m)
-    dy = np.asarray(y_m, dtype=float) - ego_y_m
-    candidate = (x > ego_x_m) & (np.abs(dy) < hy + ego_hy)
-    if not candidate.any():
+    columns = [np.ascontiguousarray(v, dtype=float).reshape(-1) for v in (*others, speed_mps)]
+    return _leader(*(float(v) for v in ego), *columns)
+
+
+@kernel("UniTuple(float64, 2)(float64, float64, float64, float64, float64, float64[::1], "
+        "float64[::1], float64[::1], float64[::1], float64[::1], float64[::1])")
+def _leader(ego_x_m, ego_y_m, ego_yaw_rad, ego_length_m, ego_width_m, x_m, y_m, yaw_rad,
+            length_m, width_m, speed_mps):
+    """:func:`leader` of the ego (floats) and the others (arrays of one shape): the smallest
+    gap, then the nearest centre, then the first."""
+    ego_hx, ego_hy = box_half_extents(ego_yaw_rad, ego_length_m, ego_width_m)
+    best, best_gap = -1, math.inf
+    for j in range(x_m.size):
+        hx, hy = box_half_extents(yaw_rad[j], length_m[j], width_m[j])
+        if x_m[j] > ego_x_m and abs(y_m[j] - ego_y_m) < hy + ego_hy:
+            gap = max((x_m[j] - hx) - (ego_x_m + ego_hx), 0.0)
+            if best < 0 or gap < best_gap or (gap == best_gap and x_m[j] < x_m[best]):
+                best, best_gap = j, gap
+    if best < 0:
         return math.nan, math.nan
-    gap = np.maximum((x - hx) - (ego_x_m + ego_hx), 0.0)[candidate]
-    nearest = np.lexsort((x[candidate], gap))[0]       # the smallest gap, then the nearest centre
-    speed = np.asarray(speed_mps, dtype=float)[candidate][nearest]
-    return float(gap[nearest]), float(speed * math.cos(yaw[candidate][nearest]))
+    return best_gap, speed_mps[best] * math.cos(yaw_rad[best])
 
 
 def _closing_speed(v_ego_mps: np.ndarray, v_leader_mps: np.ndarray) -> np.ndarray:

@@ -11,6 +11,7 @@ import numpy as np
 
 from sumo_apf import footprint
 from sumo_apf.analysis import metrics
+from sumo_apf.jit import kernel
 from sumo_apf.params import Params
 from sumo_apf.sim.sensing import Sensed
 from sumo_apf.snapshot import Road
@@ -88,17 +89,29 @@ def contact_since(before: tuple[tuple, dict[str, int], tuple], ego_box: tuple,
         return False
     i0 = np.array([ids0[v] for v in common])
     i1 = np.array([ids[v] for v in common])
-    # Nobody can have touched the ego if every centre ends farther from the ego's than both
-    # half-diagonals plus both displacements (each footprint stays in its circle; the centres
-    # move linearly): then the sampled test is skipped, with the same (False) answer.
-    x0, y0, x1, y1 = others0[0][i0], others0[1][i0], others[0][i1], others[1][i1]
-    reach = (0.5 * np.hypot(others[3][i1], others[4][i1]) + np.hypot(x1 - x0, y1 - y0)
-             + 0.5 * math.hypot(ego_box[3], ego_box[4])
-             + math.hypot(ego_box[0] - box0[0], ego_box[1] - box0[1]))
-    if not (np.hypot(x1 - ego_box[0], y1 - ego_box[1]) <= reach).any():
+    was = tuple(np.ascontiguousarray(a[i0], dtype=float) for a in others0)
+    now = tuple(np.ascontiguousarray(a[i1], dtype=float) for a in others)
+    if not _within_reach(*(float(v) for v in box0[:2]), *(float(v) for v in ego_box), *was[:2],
+                         *now[:2], *now[3:]):
         return False
-    return bool(footprint.swept_contact(box0, ego_box, tuple(a[i0] for a in others0),
-                                        tuple(a[i1] for a in others), resolution_m).any())
+    return bool(footprint.swept_contact(box0, ego_box, was, now, resolution_m).any())
+
+
+@kernel("boolean(float64, float64, float64, float64, float64, float64, float64, float64[::1], "
+        "float64[::1], float64[::1], float64[::1], float64[::1], float64[::1])")
+def _within_reach(ego_x0_m, ego_y0_m, ego_x_m, ego_y_m, ego_yaw_rad, ego_length_m, ego_width_m,
+                  x0_m, y0_m, x_m, y_m, length_m, width_m):
+    """Whether some vehicle may have touched the ego since the last step: else every centre ends
+    farther from the ego's than both half-diagonals plus both displacements (each footprint stays
+    in its circle; the centres move linearly), and the sampled test would say no too."""
+    ego_reach = 0.5 * math.hypot(ego_length_m, ego_width_m)
+    ego_moved = math.hypot(ego_x_m - ego_x0_m, ego_y_m - ego_y0_m)
+    for j in range(x_m.size):
+        reach = (0.5 * math.hypot(length_m[j], width_m[j])
+                 + math.hypot(x_m[j] - x0_m[j], y_m[j] - y0_m[j]) + ego_reach + ego_moved)
+        if math.hypot(x_m[j] - ego_x_m, y_m[j] - ego_y_m) <= reach:
+            return True
+    return False
 
 
 def reaches_road_end(ego_box: tuple, speed_mps: float, dt: float, road_length_m: float) -> bool:

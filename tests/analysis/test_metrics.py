@@ -27,6 +27,7 @@ from sumo_apf.analysis.metrics import (
 )
 from sumo_apf.footprint import Rect
 from sumo_apf.params import VehicleParams
+from tests.compiled import assert_compiled_matches_python
 
 INF = math.inf
 EGO = (0.0, 0.0, 0.0, 4.5, 1.8)     # x, y, yaw, length, width; lane centre y = 0, width 3.75
@@ -100,6 +101,25 @@ def test_overlapping_leader_has_zero_gap_and_no_leader_is_nan():
     assert _leader((3.0, 0.0, 0.0, 4.5, 1.8, 10.0)) == (0.0, 10.0)
     assert all(math.isnan(v) for v in _leader((-30.0, 0.0, 0.0, 4.5, 1.8, 10.0)))
     assert all(math.isnan(v) for v in leader(Rect(*EGO), Rect(*(np.empty(0),) * 5), np.empty(0)))
+
+
+def test_leader_kernel_matches_plain_python():
+    from sumo_apf.analysis.metrics import _leader as kernel
+
+    rng = np.random.default_rng(3)
+    n = 40
+    others = (rng.uniform(-30, 60, n), rng.choice([-3.75, 0.0, 0.5, 3.75], n),
+              rng.uniform(-0.3, 0.3, n), rng.uniform(4.0, 12.0, n), rng.uniform(1.6, 2.5, n),
+              rng.uniform(0.0, 30.0, n))
+    gap, speed = assert_compiled_matches_python(kernel, *EGO, *others)
+    ahead = (others[0] > 0.0) & (np.abs(others[1]) < 1.0)
+    assert 0.0 <= gap < np.min(others[0][ahead]) and 0.0 <= speed <= 30.0
+    # ties on the gap (both overlapping: 0) go to the nearer centre
+    tied = (np.array([3.0, 2.0]), np.zeros(2), np.zeros(2), np.full(2, 4.5), np.full(2, 1.8),
+            np.array([7.0, 9.0]))
+    assert assert_compiled_matches_python(kernel, *EGO, *tied) == (0.0, 9.0)
+    empty = (np.empty(0),) * 6
+    assert all(math.isnan(v) for v in assert_compiled_matches_python(kernel, *EGO, *empty))
 
 
 def test_density_and_lane_changes():
