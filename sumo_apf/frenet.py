@@ -22,10 +22,13 @@ Frenet frame", ICRA 2010 (the road-aligned frame).
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
+
+from sumo_apf.jit import kernel
 
 #: kappa(s) is the heading's slope averaged over this length: a polyline's heading is piecewise
 #: constant, so its raw slope is a sequence of spikes at the vertices.
@@ -88,40 +91,24 @@ class ReferenceLine:
         return len(self.seg_len) == 1
 
     def frenet(self, x_m, y_m) -> tuple[np.ndarray, np.ndarray]:
-        """(s, d) of points (arrays of any equal shape)."""
+        """(s, d) of points (arrays of any equal shape; numbers for numbers)."""
         x = np.asarray(x_m, dtype=float)
         y = np.asarray(y_m, dtype=float)
-        if self.straight:                                       # one segment: the same numbers,
-            (ax, ay), (ux, uy) = self.points[0], self.seg_dir[0]  # fewer array operations
-            dx, dy = x - ax, y - ay
-            return self.s_vertex[0] + (dx * ux + dy * uy), dy * ux - dx * uy
-        px, py = x.reshape(-1, 1), y.reshape(-1, 1)
-        segs = self._candidates(px[:, 0], py[:, 0])
-        ax, ay = self.points[segs, 0], self.points[segs, 1]
-        ux, uy = self.seg_dir[segs, 0], self.seg_dir[segs, 1]
-        along = (px - ax) * ux + (py - ay) * uy                 # (points, segments)
-        last = len(self.seg_len) - 1
-        lo = np.where(segs == 0, -np.inf, 0.0)                  # the end segments extend
-        hi = np.where(segs == last, np.inf, self.seg_len[segs])
-        t = np.clip(along, lo, hi)
-        dist2 = (px - ax - t * ux) ** 2 + (py - ay - t * uy) ** 2
-        k = np.argmin(dist2, axis=1)
-        rows = np.arange(len(k))
-        j = segs[k]
-        s = self.s_vertex[j] + t[rows, k]
-        d = (py[:, 0] - ay[k]) * ux[k] - (px[:, 0] - ax[k]) * uy[k]
-        return s.reshape(x.shape), d.reshape(x.shape)
+        px, py = x.ravel(), y.ravel()
+        s, d = _project(px, py, self.points, self.s_vertex, self.seg_dir, self.seg_len,
+                        self._candidates(px, py))
+        return s.reshape(x.shape)[()], d.reshape(x.shape)[()]
 
     def _candidates(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
         """The segments that may be nearest to some point: all of them, or on a long line those
         the k-d tree finds near the points (module docstring)."""
         if self._index is None or x.size == 0:
-            return np.arange(len(self.seg_len))
+            return np.arange(len(self.seg_len), dtype=np.int64)
         tree, seg = self._index
         pts = np.column_stack([x, y])
         r0, _ = tree.query(pts)
         near = tree.query_ball_point(pts, r0 + 0.5 * INDEX_SAMPLE_M + 1e-9)
-        return np.unique(seg[np.concatenate([np.asarray(n, dtype=int) for n in near])])
+        return np.unique(seg[np.concatenate([np.asarray(n, dtype=np.int64) for n in near])])
 
     def _segment(self, s: np.ndarray) -> np.ndarray:
         """The segment index holding arc length s (the end segments beyond the ends)."""
@@ -156,3 +143,29 @@ class ReferenceLine:
         hi = np.minimum(lo + CURVATURE_WINDOW_M, self.length_m)
         lo = np.maximum(hi - CURVATURE_WINDOW_M, 0.0)
         return (self.heading(hi) - self.heading(lo)) / (hi - lo)
+
+
+@kernel("UniTuple(float64[::1], 2)(float64[::1], float64[::1], float64[:, ::1], float64[::1], "
+        "float64[:, ::1], float64[::1], int64[::1])")
+def _project(x_m, y_m, points, s_vertex, seg_dir, seg_len, segments):
+    """(s, d) of points on their nearest segment among ``segments`` (the first of equals; the
+    end segments extend beyond the line's ends; :class:`ReferenceLine`'s arrays); nan for nan."""
+    last = seg_len.size - 1
+    s = np.full(x_m.size, np.nan)
+    d = np.full(x_m.size, np.nan)
+    for i in range(x_m.size):
+        best = math.inf
+        for j in segments:
+            dx, dy = x_m[i] - points[j, 0], y_m[i] - points[j, 1]
+            ux, uy = seg_dir[j, 0], seg_dir[j, 1]
+            t = dx * ux + dy * uy
+            if j > 0:
+                t = max(t, 0.0)
+            if j < last:
+                t = min(t, seg_len[j])
+            dist2 = (dx - t * ux) ** 2 + (dy - t * uy) ** 2
+            if dist2 < best:
+                best = dist2
+                s[i] = s_vertex[j] + t
+                d[i] = dy * ux - dx * uy
+    return s, d

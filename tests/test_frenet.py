@@ -13,6 +13,7 @@ from sumo_apf.planner.plan import LK, Plan
 from sumo_apf.road_frame import RoadFrame
 from sumo_apf.snapshot import Road
 from sumo_apf.vehicle.state import EgoState
+from tests.compiled import assert_compiled_matches_python
 
 R_M = 300.0
 
@@ -137,3 +138,20 @@ def test_long_lines_project_through_the_index_as_exhaustively(monkeypatch):
     x, y = rng.uniform(-1200.0, 1200.0, 400), rng.uniform(-300.0, 6300.0, 400)  # ends included
     for got, want in zip(indexed.frenet(x, y), exhaustive.frenet(x, y)):
         np.testing.assert_array_equal(got, want)
+
+
+def test_projection_kernel_matches_plain_python():
+    from sumo_apf.frenet import _project
+
+    line = arc(step_m=7.0)
+    rng = np.random.default_rng(4)
+    x, y = rng.uniform(-50.0, 350.0, 300), rng.uniform(-50.0, 350.0, 300)
+    x[0] = np.nan
+    segments = np.arange(len(line.seg_len), dtype=np.int64)
+    s, d = assert_compiled_matches_python(_project, x, y, line.points, line.s_vertex, line.seg_dir,
+                                          line.seg_len, segments)
+    assert np.isnan(s[0]) and np.isnan(d[0])
+    # the offset is at most the distance to the nearest point of the line (a vertex bounds it)
+    to_vertex = np.hypot(x[1:, None] - line.points[:, 0], y[1:, None] - line.points[:, 1])
+    assert (np.abs(d[1:]) <= to_vertex.min(axis=1) + 1e-9).all()
+    assert (np.abs(d[1:]) < to_vertex.min(axis=1) - 1.0).any()
