@@ -1,6 +1,8 @@
 """The step's safety assessment (sumo_apf.sim.safety_check): the contact between two steps."""
 import numpy as np
+import pytest
 
+from sumo_apf.jit import jit_enabled
 from sumo_apf.sim.safety_check import _within_reach, contact_since
 from tests.compiled import assert_compiled_matches_python
 
@@ -36,3 +38,20 @@ def test_contact_since_a_car_passed_through_between_the_steps():
     # stopping 0.1 m short of the car: no contact
     short = (-4.6, 0.0, 0.0) + CAR
     assert not contact_since(before, short, {"own": 0}, _rects(own), 0.05)
+
+
+@pytest.mark.skipif(not jit_enabled(), reason="NUMBA_DISABLE_JIT: nothing is compiled")
+def test_the_loop_calls_each_kernel_with_its_declared_types_only():
+    # a kernel called with other types (a strided array, an int) would be compiled again, on
+    # the first step, and not by jit.compile_once
+    from numba.core.sigutils import normalize_signature
+
+    from sumo_apf import jit
+    from sumo_apf.batch.bench import bench_scenario
+    from sumo_apf.sim.episode import simulate
+
+    simulate(bench_scenario(2.0), 0)
+    called = [(d, sig) for d, sig in jit._KERNELS if d.signatures]
+    assert len(called) >= 5
+    for dispatcher, signature in called:
+        assert dispatcher.signatures == [normalize_signature(signature)[0]], dispatcher.py_func
