@@ -174,7 +174,7 @@ def edge_margin_m(y_m, yaw_rad, length_m: float, width_m: float, y_right_m: floa
                   y_left_m: float) -> np.ndarray:
     """Per step, the distance from the footprint (centre Y ``y_m``, heading ``yaw_rad``) to the
     nearer outer edge of the road [y_right_m, y_left_m]; negative by how far it crossed one."""
-    _, hy = half_extents(np.asarray(yaw_rad, dtype=float), length_m, width_m)
+    _, hy = half_extents(yaw_rad, length_m, width_m)
     y = np.asarray(y_m, dtype=float)
     return np.minimum(y_left_m - (y + hy), (y - hy) - y_right_m)
 

@@ -87,29 +87,32 @@ def contact_since(before: tuple[tuple, dict[str, int], tuple], ego_box: tuple,
     common = [vid for vid in ids if vid in ids0]
     if not common:
         return False
-    i0 = np.array([ids0[v] for v in common])
-    i1 = np.array([ids[v] for v in common])
-    was = tuple(np.ascontiguousarray(a[i0], dtype=float) for a in others0)
-    now = tuple(np.ascontiguousarray(a[i1], dtype=float) for a in others)
-    if not _within_reach(*(float(v) for v in box0[:2]), *(float(v) for v in ego_box), *was[:2],
-                         *now[:2], *now[3:]):
+    i0 = np.array([ids0[v] for v in common], dtype=np.int64)
+    i1 = np.array([ids[v] for v in common], dtype=np.int64)
+    columns = [np.ascontiguousarray(a, dtype=float) for a in (*others0[:2], *others[:2], *others[3:])]
+    if not _within_reach(*(float(v) for v in box0[:2]), *(float(v) for v in ego_box), i0, i1,
+                         *columns):
         return False
-    return bool(footprint.swept_contact(box0, ego_box, was, now, resolution_m).any())
+    return bool(footprint.swept_contact(box0, ego_box, tuple(a[i0] for a in others0),
+                                        tuple(a[i1] for a in others), resolution_m).any())
 
 
-@kernel("boolean(float64, float64, float64, float64, float64, float64, float64, float64[::1], "
-        "float64[::1], float64[::1], float64[::1], float64[::1], float64[::1])")
+@kernel("boolean(float64, float64, float64, float64, float64, float64, float64, int64[::1], "
+        "int64[::1], float64[::1], float64[::1], float64[::1], float64[::1], float64[::1], "
+        "float64[::1])")
 def _within_reach(ego_x0_m, ego_y0_m, ego_x_m, ego_y_m, ego_yaw_rad, ego_length_m, ego_width_m,
-                  x0_m, y0_m, x_m, y_m, length_m, width_m):
-    """Whether some vehicle may have touched the ego since the last step: else every centre ends
-    farther from the ego's than both half-diagonals plus both displacements (each footprint stays
-    in its circle; the centres move linearly), and the sampled test would say no too."""
+                  i0, i1, x0_m, y0_m, x_m, y_m, length_m, width_m):
+    """Whether some vehicle (index ``i0`` in the last step's arrays, ``i1`` in this step's) may
+    have touched the ego since the last step: else every centre ends farther from the ego's than
+    both half-diagonals plus both displacements (each footprint stays in its circle; the centres
+    move linearly), and the sampled test would say no too."""
     ego_reach = 0.5 * math.hypot(ego_length_m, ego_width_m)
     ego_moved = math.hypot(ego_x_m - ego_x0_m, ego_y_m - ego_y0_m)
-    for j in range(x_m.size):
-        reach = (0.5 * math.hypot(length_m[j], width_m[j])
-                 + math.hypot(x_m[j] - x0_m[j], y_m[j] - y0_m[j]) + ego_reach + ego_moved)
-        if math.hypot(x_m[j] - ego_x_m, y_m[j] - ego_y_m) <= reach:
+    for k in range(i0.size):
+        a, b = i0[k], i1[k]
+        reach = (0.5 * math.hypot(length_m[b], width_m[b])
+                 + math.hypot(x_m[b] - x0_m[a], y_m[b] - y0_m[a]) + ego_reach + ego_moved)
+        if math.hypot(x_m[b] - ego_x_m, y_m[b] - ego_y_m) <= reach:
             return True
     return False
 

@@ -58,7 +58,7 @@ class Sensed:
         coordinates: x, y, yaw, length, width, vx, vy (each of shape (n,))."""
         rows = np.array([(v.x_m, v.y_m, v.yaw_rad, v.length_m, v.width_m, v.speed_mps)
                          for v in self.vehicles], dtype=float).reshape(len(self.vehicles), 6)
-        x, y, yaw, length, width, speed = rows.T
+        x, y, yaw, length, width, speed = rows.T.copy()  # each C-contiguous (the kernels' arrays)
         return x, y, yaw, length, width, speed * np.cos(yaw), speed * np.sin(yaw)
 
 

@@ -18,12 +18,15 @@ def test_within_reach_kernel_matches_plain_python():
     rng = np.random.default_rng(2)
     n = 30
     x0, y0 = rng.uniform(-40, 40, n), rng.uniform(-8, 8, n)
-    x1, y1 = x0 + rng.uniform(-2, 2, n), y0 + rng.uniform(-0.5, 0.5, n)
+    order = rng.permutation(n)  # this step's arrays in another order
+    x1, y1 = (x0 + rng.uniform(-2, 2, n))[order], (y0 + rng.uniform(-0.5, 0.5, n))[order]
     size = (rng.uniform(4, 12, n), rng.uniform(1.6, 2.5, n))
     ego = (1.0, 0.1, 0.05, 4.5, 1.8)
-    assert assert_compiled_matches_python(_within_reach, 0.0, 0.0, *ego, x0, y0, x1, y1, *size)
+    i0, i1 = order, np.arange(n)
+    assert assert_compiled_matches_python(_within_reach, 0.0, 0.0, *ego, i0, i1, x0, y0, x1, y1,
+                                          *size)
     far = (x0 + 200.0, y0, x1 + 200.0, y1)
-    assert not assert_compiled_matches_python(_within_reach, 0.0, 0.0, *ego, *far, *size)
+    assert not assert_compiled_matches_python(_within_reach, 0.0, 0.0, *ego, i0, i1, *far, *size)
 
 
 def test_contact_since_a_car_passed_through_between_the_steps():
