@@ -32,6 +32,7 @@ from typing import NamedTuple
 import numpy as np
 
 from sumo_apf.jit import kernel
+from sumo_apf.kernel_arrays import kernel_array
 from sumo_apf.params import VehicleParams
 
 # local corner coordinates in half lengths / half widths, counter-clockwise from the rear-right
@@ -86,7 +87,7 @@ def _columns(fields: tuple) -> tuple[tuple[int, ...], list[np.ndarray]]:
         arrays = list(np.broadcast_arrays(*arrays))
         shape = arrays[0].shape
     size = math.prod(shape)
-    return shape, [a.ravel() if a.ndim else np.full(size, a) for a in arrays]
+    return shape, [kernel_array(a) if a.ndim else np.full(size, a) for a in arrays]
 
 
 def _floats(rect: tuple) -> list[float]:

@@ -29,6 +29,7 @@ from typing import Any
 import numpy as np
 
 from sumo_apf.jit import kernel
+from sumo_apf.kernel_arrays import kernel_array
 
 #: kappa(s) is the heading's slope averaged over this length: a polyline's heading is piecewise
 #: constant, so its raw slope is a sequence of spikes at the vertices.
@@ -94,7 +95,7 @@ class ReferenceLine:
         """(s, d) of points (arrays of any equal shape; numbers for numbers)."""
         x = np.asarray(x_m, dtype=float)
         y = np.asarray(y_m, dtype=float)
-        px, py = x.ravel(), y.ravel()
+        px, py = kernel_array(x), kernel_array(y)
         s, d = _project(px, py, self.points, self.s_vertex, self.seg_dir, self.seg_len,
                         self._candidates(px, py))
         return s.reshape(x.shape)[()], d.reshape(x.shape)[()]

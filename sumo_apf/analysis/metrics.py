@@ -25,6 +25,7 @@ from sumo_apf.analysis.conflicts import CONFLICT_METRICS, as_arrays
 from sumo_apf.angles import wrap_angle
 from sumo_apf.footprint import Rect, box_half_extents, half_extents
 from sumo_apf.jit import kernel
+from sumo_apf.kernel_arrays import kernel_array
 from sumo_apf.params import VehicleParams
 
 #: metrics.csv / episodes.csv: the episode measures, in the documented order (keys of episode_metrics)
@@ -94,7 +95,7 @@ def leader(ego: Rect, others: Rect, speed_mps) -> tuple[float, float]:
     The ego's footprint by floats (centre, heading, size), the others' by arrays of shape (N,)
     with their speeds; Y extents are those of the footprints' axis-aligned bounding boxes, so a
     vehicle straddling two lanes leads in both."""
-    columns = [np.ascontiguousarray(v, dtype=float).reshape(-1) for v in (*others, speed_mps)]
+    columns = [kernel_array(v) for v in (*others, speed_mps)]
     return _leader(*(float(v) for v in ego), *columns)
 
 

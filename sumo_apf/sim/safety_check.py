@@ -12,6 +12,7 @@ import numpy as np
 from sumo_apf import footprint
 from sumo_apf.analysis import metrics
 from sumo_apf.jit import kernel
+from sumo_apf.kernel_arrays import kernel_array
 from sumo_apf.params import Params
 from sumo_apf.sim.sensing import Sensed
 from sumo_apf.snapshot import Road
@@ -89,7 +90,7 @@ def contact_since(before: tuple[tuple, dict[str, int], tuple], ego_box: tuple,
         return False
     i0 = np.array([ids0[v] for v in common], dtype=np.int64)
     i1 = np.array([ids[v] for v in common], dtype=np.int64)
-    columns = [np.ascontiguousarray(a, dtype=float) for a in (*others0[:2], *others[:2], *others[3:])]
+    columns = [kernel_array(a) for a in (*others0[:2], *others[:2], *others[3:])]
     if not _within_reach(*(float(v) for v in box0[:2]), *(float(v) for v in ego_box), i0, i1,
                          *columns):
         return False

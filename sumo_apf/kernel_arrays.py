@@ -1,0 +1,12 @@
+"""Arrays as the numba kernels (:mod:`sumo_apf.jit`) take them: float64, one dimension,
+C-contiguous and writable. numba types a strided or read-only array differently, so another
+array would compile the kernel again, at run time and outside :func:`sumo_apf.jit.compile_once`."""
+from __future__ import annotations
+
+import numpy as np
+
+
+def kernel_array(values) -> np.ndarray:
+    """``values`` (a number or an array of any shape) flattened into a kernel's array."""
+    a = np.ascontiguousarray(values, dtype=float).reshape(-1)
+    return a if a.flags.writeable else a.copy()
