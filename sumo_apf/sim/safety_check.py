@@ -11,6 +11,8 @@ import numpy as np
 
 from sumo_apf import footprint
 from sumo_apf.analysis import metrics
+from sumo_apf.jit import kernel
+from sumo_apf.kernel_arrays import kernel_array
 from sumo_apf.params import Params
 from sumo_apf.sim.sensing import Sensed
 from sumo_apf.snapshot import Road
@@ -86,19 +88,34 @@ def contact_since(before: tuple[tuple, dict[str, int], tuple], ego_box: tuple,
     common = [vid for vid in ids if vid in ids0]
     if not common:
         return False
-    i0 = np.array([ids0[v] for v in common])
-    i1 = np.array([ids[v] for v in common])
-    # Nobody can have touched the ego if every centre ends farther from the ego's than both
-    # half-diagonals plus both displacements (each footprint stays in its circle; the centres
-    # move linearly): then the sampled test is skipped, with the same (False) answer.
-    x0, y0, x1, y1 = others0[0][i0], others0[1][i0], others[0][i1], others[1][i1]
-    reach = (0.5 * np.hypot(others[3][i1], others[4][i1]) + np.hypot(x1 - x0, y1 - y0)
-             + 0.5 * math.hypot(ego_box[3], ego_box[4])
-             + math.hypot(ego_box[0] - box0[0], ego_box[1] - box0[1]))
-    if not (np.hypot(x1 - ego_box[0], y1 - ego_box[1]) <= reach).any():
+    i0 = np.array([ids0[v] for v in common], dtype=np.int64)
+    i1 = np.array([ids[v] for v in common], dtype=np.int64)
+    columns = [kernel_array(a) for a in (*others0[:2], *others[:2], *others[3:])]
+    if not _within_reach(*(float(v) for v in box0[:2]), *(float(v) for v in ego_box), i0, i1,
+                         *columns):
         return False
     return bool(footprint.swept_contact(box0, ego_box, tuple(a[i0] for a in others0),
                                         tuple(a[i1] for a in others), resolution_m).any())
+
+
+@kernel("boolean(float64, float64, float64, float64, float64, float64, float64, int64[::1], "
+        "int64[::1], float64[::1], float64[::1], float64[::1], float64[::1], float64[::1], "
+        "float64[::1])")
+def _within_reach(ego_x0_m, ego_y0_m, ego_x_m, ego_y_m, ego_yaw_rad, ego_length_m, ego_width_m,
+                  i0, i1, x0_m, y0_m, x_m, y_m, length_m, width_m):
+    """Whether some vehicle (index ``i0`` in the last step's arrays, ``i1`` in this step's) may
+    have touched the ego since the last step: else every centre ends farther from the ego's than
+    both half-diagonals plus both displacements (each footprint stays in its circle; the centres
+    move linearly), and the sampled test would say no too."""
+    ego_reach = 0.5 * math.hypot(ego_length_m, ego_width_m)
+    ego_moved = math.hypot(ego_x_m - ego_x0_m, ego_y_m - ego_y0_m)
+    for k in range(i0.size):
+        a, b = i0[k], i1[k]
+        reach = (0.5 * math.hypot(length_m[b], width_m[b])
+                 + math.hypot(x_m[b] - x0_m[a], y_m[b] - y0_m[a]) + ego_reach + ego_moved)
+        if math.hypot(x_m[b] - ego_x_m, y_m[b] - ego_y_m) <= reach:
+            return True
+    return False
 
 
 def reaches_road_end(ego_box: tuple, speed_mps: float, dt: float, road_length_m: float) -> bool:
