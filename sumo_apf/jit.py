@@ -5,38 +5,51 @@ A kernel is a plain-Python function over floats, ints and float arrays, decorate
 needed and keeps the result in a per-user cache directory, so later processes load it in
 milliseconds:
 
-- ``$SUMO_APF_NUMBA_CACHE`` if set, else ``$XDG_CACHE_HOME/sumo_apf/numba`` (``~/.cache/...``),
-  unless ``NUMBA_CACHE_DIR`` is already set (then numba's own setting wins). The package's folder is
-  never written, so a read-only site-packages works; numba writes each cache file under a temporary
+- a folder of ``$SUMO_APF_NUMBA_CACHE`` if set, else of ``$XDG_CACHE_HOME/sumo_apf/numba``
+  (``~/.cache/...``), named by the package's and numba's versions and a hash of the package's
+  sources: numba checks only the calling kernel's own file, so a kernel calling one of another
+  file would otherwise keep stale code after an edit or an upgrade. An explicit
+  ``NUMBA_CACHE_DIR`` wins (numba's own setting, used as it is). The package's folder is never
+  written, so a read-only site-packages works; numba writes each cache file under a temporary
   name and renames it, so two workers (or Dask workers of one user) that start at once are safe.
 - :func:`compile_once` compiles every kernel by its signature the first time a process finds no
-  marker for this version of the kernels, and says so in one line on stderr. The marker's name holds
-  the package's and numba's versions and a hash of the kernels' sources.
+  marker in that folder, and says so in one line on stderr.
 - ``NUMBA_DISABLE_JIT=1`` runs the same functions as plain Python: the reference for the tests
   (``kernel.py_func`` is that function in any case) and for debugging. One code path.
 """
 from __future__ import annotations
 
 import hashlib
-import inspect
 import os
 import sys
 import time
 from collections.abc import Callable
+from importlib.metadata import version
 from pathlib import Path
 from typing import Any
 
+from sumo_apf import __version__
+
 CACHE_ENV = "SUMO_APF_NUMBA_CACHE"
+
+
+def _sources_digest() -> str:
+    """A hash of the package's Python sources (the kernels and everything they call)."""
+    root = Path(__file__).parent
+    digest = hashlib.sha256()
+    for path in sorted(root.rglob("*.py")):
+        digest.update(path.relative_to(root).as_posix().encode())
+        digest.update(path.read_bytes())
+    return digest.hexdigest()[:16]
 
 
 def cache_dir() -> Path:
     """Where the compiled kernels are kept (the module doc)."""
     if os.environ.get("NUMBA_CACHE_DIR"):
         return Path(os.environ["NUMBA_CACHE_DIR"])
-    if os.environ.get(CACHE_ENV):
-        return Path(os.environ[CACHE_ENV])
-    base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
-    return Path(base) / "sumo_apf" / "numba"
+    base = os.environ.get(CACHE_ENV) or os.path.join(
+        os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache"), "sumo_apf", "numba")
+    return Path(base) / f"{__version__}-numba{version('numba')}-{_sources_digest()}"
 
 
 os.environ.setdefault("NUMBA_CACHE_DIR", str(cache_dir()))
@@ -66,23 +79,13 @@ def jit_enabled() -> bool:
     return not _config.DISABLE_JIT
 
 
-def _stamp() -> str:
-    """The kernels' identity: package and numba versions and the kernels' sources."""
-    from sumo_apf import __version__
-    digest = hashlib.sha256()
-    for dispatcher, signature in _KERNELS:
-        digest.update(signature.encode())
-        digest.update(inspect.getsource(dispatcher.py_func).encode())
-    return f"{__version__}-numba{numba.__version__}-{digest.hexdigest()[:16]}"
-
-
 def compile_once() -> float:
-    """Compile every kernel imported so far, once per version of them (a marker in the cache
-    directory), with one line on stderr; returns the seconds it took (0: nothing to do)."""
+    """Compile every kernel imported so far, once per cache folder (a marker in it), with one
+    line on stderr; returns the seconds it took (0: nothing to do)."""
     if not jit_enabled() or not _KERNELS:
         return 0.0
     where = Path(_config.CACHE_DIR)
-    marker = where / f"compiled-{_stamp()}"
+    marker = where / "compiled"
     if marker.exists():
         return 0.0
     print(f"sumo-apf: compiling the numba kernels (once after install; kept in {where})",
