@@ -2,6 +2,7 @@
 timings themselves belong to the benchmark, not to assertions)."""
 import csv
 import math
+from pathlib import Path
 
 from sumo_apf.cli import main
 
@@ -78,4 +79,4 @@ def test_first_run_compile_uses_the_given_numba_cache(tmp_path, monkeypatch):
     env = _numba_cache_env(tmp_path / "fresh")
     out = subprocess.run([sys.executable, "-c", "import sumo_apf.jit as j; print(j.cache_dir())"],
                          check=True, capture_output=True, text=True, env=env)
-    assert out.stdout.strip() == str(tmp_path / "fresh")
+    assert Path(out.stdout.strip()).parent == tmp_path / "fresh"   # its folder for this version of the sources
