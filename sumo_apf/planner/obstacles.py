@@ -13,7 +13,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from sumo_apf.footprint import half_extents
+from sumo_apf.footprint import box_half_extents, half_extents
 from sumo_apf.jit import kernel
 from sumo_apf.snapshot import Obstacle, Road, Snapshot
 
@@ -100,28 +100,23 @@ def touched_ahead(obs: ObstacleArrays, x_m: np.ndarray, y_m: np.ndarray, yaw_rad
     """Mask of the obstacles ahead of the path's first point that the ego's footprint, moved along the
     path (points x, y, yaw at times t), overlaps at some point after the first (bounding boxes of the
     oriented footprints; obstacles predicted at constant velocity)."""
-    ehx, ehy = half_extents(np.ascontiguousarray(yaw_rad[1:]), length_m, width_m)
-    return touched_mask(np.ascontiguousarray(x_m[1:]), np.ascontiguousarray(y_m[1:]),
-                        np.ascontiguousarray(ehx, dtype=float), np.ascontiguousarray(ehy, dtype=float),
-                        np.ascontiguousarray(t_s[1:], dtype=float), obs.x_m, obs.y_m, obs.vx_mps, obs.vy_mps,
-                        obs.half_x_m, obs.half_y_m, float(x_m[0]))
+    return touched_mask(x_m, y_m, yaw_rad, t_s, float(length_m), float(width_m), obs.x_m, obs.y_m, obs.vx_mps,
+                        obs.vy_mps, obs.half_x_m, obs.half_y_m)
 
 
-@kernel("b1[::1](f8[::1], f8[::1], f8[::1], f8[::1], f8[::1], f8[::1], f8[::1], f8[::1], f8[::1], f8[::1], "
-        "f8[::1], f8)")
-def touched_mask(x_m, y_m, half_x_m, half_y_m, t_s, ox_m, oy_m, ovx_mps, ovy_mps, ohx_m, ohy_m, ahead_of_x_m):
-    """:func:`touched_ahead` over arrays: the ego's boxes (centres, half sizes) at times t and the
-    obstacles' (centres now, velocities, half sizes); only obstacles ahead of ``ahead_of_x_m``."""
+@kernel("b1[::1](f8[::1], f8[::1], f8[::1], f8[::1], f8, f8, f8[::1], f8[::1], f8[::1], f8[::1], f8[::1], f8[::1])")
+def touched_mask(x_m, y_m, yaw_rad, t_s, length_m, width_m, ox_m, oy_m, ovx_mps, ovy_mps, ohx_m, ohy_m):
+    """:func:`touched_ahead` over arrays: the path's points 0..K (centres, headings, times), the
+    ego's size, and the obstacles' centres now, velocities and half sizes."""
     n = ox_m.shape[0]
     mask = np.zeros(n, dtype=np.bool_)
-    for j in range(n):
-        if not ox_m[j] > ahead_of_x_m:
-            continue
-        for k in range(x_m.shape[0]):
-            if (abs(ox_m[j] + ovx_mps[j] * t_s[k] - x_m[k]) <= half_x_m[k] + ohx_m[j]
-                    and abs(oy_m[j] + ovy_mps[j] * t_s[k] - y_m[k]) <= half_y_m[k] + ohy_m[j]):
+    for k in range(1, x_m.shape[0]):
+        half_x, half_y = box_half_extents(yaw_rad[k], length_m, width_m)
+        for j in range(n):
+            if (not mask[j] and ox_m[j] > x_m[0]
+                    and abs(ox_m[j] + ovx_mps[j] * t_s[k] - x_m[k]) <= half_x + ohx_m[j]
+                    and abs(oy_m[j] + ovy_mps[j] * t_s[k] - y_m[k]) <= half_y + ohy_m[j]):
                 mask[j] = True
-                break
     return mask
 
 

@@ -167,10 +167,10 @@ class ImprovedField:
         if self._obs.n == 0:
             zero = np.zeros(np.shape(x_m))
             return zero, zero, zero
-        x, y, vx, vy = self._ego_now
-        every = self._model.terms(self._obs, self._s_steer, np.concatenate(((x,), x_m)),
-                                  np.concatenate(((y,), y_m)), np.concatenate(((vx,), vx_mps)),
-                                  np.concatenate(((vy,), vy_mps)), np.concatenate(((0.0,), t_s)))
+        points = np.empty((5, np.shape(x_m)[0] + 1))   # rows x, y, vx, vy, t; column 0 the ego now
+        points[:, 0] = (*self._ego_now, 0.0)
+        points[:, 1:] = (x_m, y_m, vx_mps, vy_mps, t_s)
+        every = self._model.terms(self._obs, self._s_steer, *points)
         self._terms_now = every.rows(slice(0, 1))
         fx, fy, coupling = summed_forces(every.d_m, every.v_rel_mps, every.r_m, every.fx_n, every.fy_n)
         return fx[1:], fy[1:], coupling[1:]

@@ -99,11 +99,11 @@ def test_obstacle_kernels_equal_their_plain_python():
     for lane_lo, at_x in ((-3.75, 0.0), (0.0, 10.0), (0.0, -50.0)):
         assert lane_neighbours(*cars, lane_lo, lane_lo + 3.75, at_x) == lane_neighbours.py_func(
             *cars, lane_lo, lane_lo + 3.75, at_x)
-    k = np.arange(1, 26) * 0.05
-    ego = (20.0 * k, np.linspace(-1.875, 0.0, 25), np.full(25, 2.3), np.full(25, 1.0), k)
+    t = np.arange(26) * 0.05
+    ego = (20.0 * t, np.linspace(-1.875, 0.0, 26), np.linspace(0.0, 0.1, 26), t, 4.5, 1.8)
     moving = (o.x_m, o.y_m, o.vx_mps, o.vy_mps, o.half_x_m, o.half_y_m)
-    touched = touched_mask(*ego, *moving, 0.0)
-    assert touched.any() and (touched == touched_mask.py_func(*ego, *moving, 0.0)).all()
+    touched = touched_mask(*ego, *moving)
+    assert touched.any() and (touched == touched_mask.py_func(*ego, *moving)).all()
     gaps = o.x_m - o.half_x_m - 2.3
     args = (0.0, -1.875, 20.0, 0.2, 2.3, 1.0, *moving, gaps, np.zeros(o.n, dtype=bool), 3.0, 1.0)
     assert (intruding_mask(*args) == intruding_mask.py_func(*args)).all()
