@@ -19,7 +19,12 @@ import numpy as np
 from sumo_apf.jit import kernel
 from sumo_apf.params import Params
 from sumo_apf.planner import attraction, influence
-from sumo_apf.planner.influence import influence_range_m, relative_angle_rad, turning_radius_m
+from sumo_apf.planner.influence import (
+    influence_range_m,
+    influence_threshold_m,
+    relative_angle_rad,
+    turning_radius_m,
+)
 from sumo_apf.planner.obstacles import ObstacleArrays
 from sumo_apf.planner.path import LocalField
 from sumo_apf.planner.repulsion import repulsive_force, threat_level
@@ -43,32 +48,62 @@ def obstacle_range(dx_m, dy_m, evx_mps, evy_mps, ovx_mps, ovy_mps, s_steer_m, co
         s_brake = braking_distance_m(evx_mps, ovx_mps, a_be, a_ob, t_t)                       # eq (8)
     else:
         s_brake = braking_distance_m(ovx_mps, evx_mps, a_br, a_be, t_t)                       # eq (8)
+    if d > influence_threshold_m(s_steer_m, s_brake):   # beyond r_max: r = S_brake, no angle needed
+        return d, v, s_brake, s_brake                                                          # eq (22)
     rho0 = turning_radius_m(v, wheelbase, k_stab, delta_max)                                   # eq (17)
     beta = relative_angle_rad(dx_m, dy_m, rvx, rvy, v)
     return d, v, s_brake, influence_range_m(d, beta, s_brake, s_steer_m, rho0, theta, k_b, k_s)  # eq (22)
 
 
-@kernel("UniTuple(f8[:, ::1], 7)(f8[::1], f8[::1], f8[::1], f8[::1], f8[::1], f8[::1], f8[::1], f8[::1], "
-        f"f8[::1], f8[::1], f8[::1], f8, {_CONSTANTS})")
+@kernel(f"UniTuple(f8, 7)(f8, f8, f8, f8, f8, f8, f8, f8, f8, {_CONSTANTS})")
+def obstacle_term(dx_m, dy_m, evx_mps, evy_mps, ovx_mps, ovy_mps, mass_kg, width_m, s_steer_m, constants):
+    """d, |v|, S_brake (8), r (22), T_l (23), F_x and F_y (28) of one obstacle at relative position
+    (dx, dy), the ego at velocity (evx, evy) and the obstacle at (ovx, ovy)."""
+    lam, cap, k_rp, k_rv = constants[10], constants[11], constants[12], constants[13]
+    d, v, s_brake, r = obstacle_range(dx_m, dy_m, evx_mps, evy_mps, ovx_mps, ovy_mps, s_steer_m, constants)
+    threat = threat_level(d, r, v, mass_kg, width_m, lam, cap)                                         # eq (23)
+    fx, fy = repulsive_force(dx_m, dy_m, evx_mps - ovx_mps, evy_mps - ovy_mps, r, threat, k_rp, k_rv)  # eq (28)
+    return d, v, s_brake, r, threat, fx, fy
+
+
+_GRID = ("f8[::1], f8[::1], f8[::1], f8[::1], f8[::1], f8[::1], f8[::1], f8[::1], f8[::1], f8[::1], f8[::1], "
+         f"f8, {_CONSTANTS}")  # the points (x, y, vx, vy, t), the obstacles (x, y, vx, vy, mass, width), S_steer
+
+
+@kernel(f"UniTuple(f8[:, ::1], 7)({_GRID})")
 def obstacle_terms(x_m, y_m, vx_mps, vy_mps, t_s, ox_m, oy_m, ovx_mps, ovy_mps, mass_kg, width_m,
                    s_steer_m, constants):
     """The obstacle terms of the ego at points (x, y) with velocity (vx, vy) at times t (K points)
     and the n obstacles at (ox, oy) now, predicted at constant velocity: d, |v|, S_brake (8), r
     (22), T_l (23), F_x and F_y (28), each of shape (K, n)."""
-    lam, cap, k_rp, k_rv = constants[10], constants[11], constants[12], constants[13]
     k, n = x_m.shape[0], ox_m.shape[0]
     d, v, s_brake, r = np.empty((k, n)), np.empty((k, n)), np.empty((k, n)), np.empty((k, n))
     threat, fx, fy = np.empty((k, n)), np.empty((k, n)), np.empty((k, n))
     for i in range(k):
         for j in range(n):
-            dx = ox_m[j] + ovx_mps[j] * t_s[i] - x_m[i]
-            dy = oy_m[j] + ovy_mps[j] * t_s[i] - y_m[i]
-            d[i, j], v[i, j], s_brake[i, j], r[i, j] = obstacle_range(
-                dx, dy, vx_mps[i], vy_mps[i], ovx_mps[j], ovy_mps[j], s_steer_m, constants)
-            threat[i, j] = threat_level(d[i, j], r[i, j], v[i, j], mass_kg[j], width_m[j], lam, cap)   # eq (23)
-            fx[i, j], fy[i, j] = repulsive_force(dx, dy, vx_mps[i] - ovx_mps[j], vy_mps[i] - ovy_mps[j],
-                                                 r[i, j], threat[i, j], k_rp, k_rv)                    # eq (28)
+            d[i, j], v[i, j], s_brake[i, j], r[i, j], threat[i, j], fx[i, j], fy[i, j] = obstacle_term(
+                ox_m[j] + ovx_mps[j] * t_s[i] - x_m[i], oy_m[j] + ovy_mps[j] * t_s[i] - y_m[i], vx_mps[i],
+                vy_mps[i], ovx_mps[j], ovy_mps[j], mass_kg[j], width_m[j], s_steer_m, constants)
     return d, v, s_brake, r, threat, fx, fy
+
+
+@kernel(f"UniTuple(f8[::1], 3)({_GRID})")
+def path_forces(x_m, y_m, vx_mps, vy_mps, t_s, ox_m, oy_m, ovx_mps, ovy_mps, mass_kg, width_m, s_steer_m,
+                constants):
+    """Per point of :func:`obstacle_terms`'s: sum_i F_rep^i (28), as (F_x, F_y), and |v| of (31),
+    the largest relative speed of the obstacles in range (0: none)."""
+    k, n = x_m.shape[0], ox_m.shape[0]
+    fx, fy, coupling = np.zeros(k), np.zeros(k), np.zeros(k)
+    for i in range(k):
+        for j in range(n):
+            d, v, _, r, _, fx_j, fy_j = obstacle_term(
+                ox_m[j] + ovx_mps[j] * t_s[i] - x_m[i], oy_m[j] + ovy_mps[j] * t_s[i] - y_m[i], vx_mps[i],
+                vy_mps[i], ovx_mps[j], ovy_mps[j], mass_kg[j], width_m[j], s_steer_m, constants)
+            fx[i] += fx_j
+            fy[i] += fy_j
+            if d < r:
+                coupling[i] = max(coupling[i], v)
+    return fx, fy, coupling
 
 
 @dataclass(frozen=True)
@@ -82,26 +117,6 @@ class ObstacleTerms:
     threat: np.ndarray
     fx_n: np.ndarray
     fy_n: np.ndarray
-
-    def rows(self, points: slice) -> ObstacleTerms:
-        """The terms of a slice of the points (views)."""
-        return ObstacleTerms(self.d_m[points], self.v_rel_mps[points], self.s_brake_m[points],
-                             self.r_m[points], self.threat[points], self.fx_n[points], self.fy_n[points])
-
-
-@kernel("UniTuple(f8[::1], 3)(f8[:, ::1], f8[:, ::1], f8[:, ::1], f8[:, ::1], f8[:, ::1])")
-def summed_forces(d_m, v_rel_mps, r_m, fx_n, fy_n):
-    """Per point (row) of the obstacle terms: sum_i F_rep^i (28), as (F_x, F_y), and |v| of (31),
-    the largest relative speed of the obstacles in range (0: none)."""
-    k, n = d_m.shape
-    fx, fy, coupling = np.zeros(k), np.zeros(k), np.zeros(k)
-    for i in range(k):
-        for j in range(n):
-            fx[i] += fx_n[i, j]
-            fy[i] += fy_n[i, j]
-            if d_m[i, j] < r_m[i, j]:
-                coupling[i] = max(coupling[i], v_rel_mps[i, j])
-    return fx, fy, coupling
 
 
 class ObstacleModel:
@@ -134,9 +149,8 @@ class ObstacleModel:
 
 
 class ImprovedField:
-    """The resultant (32) of one snapshot: road, obstacles, attraction to the goal on a lane. The
-    obstacles' terms at the ego now (:attr:`terms_now`, the plan's record) are evaluated in one go
-    with those at the path's points."""
+    """The resultant (32) of one snapshot: road, obstacles, attraction to the goal on a lane; the
+    obstacles' terms at the ego now (:attr:`terms_now`) for the plan's record."""
 
     def __init__(self, model: ObstacleModel, road: Road, obs: ObstacleArrays, goal_y_m: float,
                  desired_speed_mps: float, s_steer_m: float, ego_now: tuple[float, float, float, float]):
@@ -157,20 +171,15 @@ class ImprovedField:
     def terms_now(self) -> ObstacleTerms:
         """The obstacle terms (22)-(28) at the ego now, shape (1, n)."""
         if self._terms_now is None:
-            x, y, vx, vy = self._ego_now
-            self._terms_now = self._model.terms(self._obs, self._s_steer, [x], [y], [vx], [vy], [0.0])
+            now = np.array((*self._ego_now, 0.0)).reshape(5, 1)   # rows x, y, vx, vy, t
+            self._terms_now = self._model.terms(self._obs, self._s_steer, *now)
         return self._terms_now
 
     def obstacle_force(self, x_m, y_m, vx_mps, vy_mps, t_s):
-        """sum_i F_rep^i (28) and |v| of (31) at the path points (the terms at the ego now
-        evaluated with them, as row 0)."""
-        if self._obs.n == 0:
+        """sum_i F_rep^i (28) and |v| of (31) at the path points."""
+        obs = self._obs
+        if obs.n == 0:
             zero = np.zeros(np.shape(x_m))
             return zero, zero, zero
-        points = np.empty((5, np.shape(x_m)[0] + 1))   # rows x, y, vx, vy, t; column 0 the ego now
-        points[:, 0] = (*self._ego_now, 0.0)
-        points[:, 1:] = (x_m, y_m, vx_mps, vy_mps, t_s)
-        every = self._model.terms(self._obs, self._s_steer, *points)
-        self._terms_now = every.rows(slice(0, 1))
-        fx, fy, coupling = summed_forces(every.d_m, every.v_rel_mps, every.r_m, every.fx_n, every.fy_n)
-        return fx[1:], fy[1:], coupling[1:]
+        return path_forces(x_m, y_m, vx_mps, vy_mps, t_s, obs.x_m, obs.y_m, obs.vx_mps, obs.vy_mps, obs.mass_kg,
+                           obs.width_m, float(self._s_steer), self._model.constants)

@@ -7,7 +7,7 @@ import pytest
 
 from sumo_apf.params import Params
 from sumo_apf.planner.obstacles import ObstacleArrays
-from sumo_apf.planner.resultant import ImprovedField, ObstacleModel, obstacle_terms, summed_forces
+from sumo_apf.planner.resultant import ImprovedField, ObstacleModel, obstacle_terms, path_forces
 from sumo_apf.planner.road_field import road_force_y
 from sumo_apf.snapshot import Obstacle, Road
 
@@ -42,8 +42,6 @@ def test_scenario1_within_the_threshold_zone_one_range_threat_and_repulsion():
     # eq (28) straight in: |v| T_l (1/d - 1/r) (k_rp + k_rv) backwards
     assert t.fx_n[0, 0] == pytest.approx(-10 * T_10 * (1 / 37 - 1 / r) * 22, rel=1e-4)
     assert t.fy_n[0, 0] == pytest.approx(0.0, abs=1e-12)
-    _, _, coupling = summed_forces(t.d_m, t.v_rel_mps, t.r_m, t.fx_n, t.fy_n)
-    assert coupling[0] == pytest.approx(10.0)   # |v| of eq (31): in range
 
 
 def test_a_faster_vehicle_behind_is_the_follower_of_eq8():
@@ -87,21 +85,28 @@ def test_the_terms_now_are_those_of_the_ego_alone_whether_or_not_a_path_was_eval
         assert MODEL.range_now(obs, j, 12.0, *ego_now) == (alone.d_m[0, j], alone.r_m[0, j])
 
 
-def test_obstacle_terms_kernel_equals_its_plain_python():
-    rng = np.random.default_rng(3)
+def grid_inputs(seed):
+    rng = np.random.default_rng(seed)
     points = [np.ascontiguousarray(a) for a in (rng.uniform(0, 30, 6), rng.uniform(-3, 3, 6), rng.uniform(0, 30, 6),
                                                 rng.uniform(-1, 1, 6), np.arange(6) * 0.05)]
     cars = [np.ascontiguousarray(a) for a in (rng.uniform(-60, 90, 5), rng.uniform(-3, 3, 5), rng.uniform(0, 35, 5),
                                               rng.uniform(-1, 1, 5), np.full(5, 1270.0), np.full(5, 1.8))]
-    compiled = obstacle_terms(*points, *cars, 12.0, MODEL.constants)
-    plain = obstacle_terms.py_func(*points, *cars, 12.0, MODEL.constants)
+    return (*points, *cars, 12.0, MODEL.constants)
+
+
+def test_obstacle_terms_kernel_equals_its_plain_python():
+    args = grid_inputs(3)
+    compiled = obstacle_terms(*args)
     assert compiled[5].any()   # some repulsion acts
-    for c, p in zip(compiled, plain):
+    for c, p in zip(compiled, obstacle_terms.py_func(*args)):
         assert c == pytest.approx(p, rel=1e-12, abs=1e-12)
 
 
-def test_summed_forces_kernel_equals_its_plain_python():
-    rng = np.random.default_rng(4)
-    d, v, r, fx, fy = (np.ascontiguousarray(rng.uniform(0, 50, (6, 5))) for _ in range(5))
-    for c, p in zip(summed_forces(d, v, r, fx, fy), summed_forces.py_func(d, v, r, fx, fy)):
-        assert c == pytest.approx(p, rel=1e-13)
+def test_path_forces_are_the_terms_summed_per_point_and_the_largest_speed_in_range():
+    args = grid_inputs(4)
+    d, v, _, r, _, fx, fy = obstacle_terms(*args)
+    sums = path_forces(*args)
+    assert sums[0] == pytest.approx(fx.sum(axis=1), rel=1e-13) and sums[1] == pytest.approx(fy.sum(axis=1), rel=1e-13)
+    assert np.array_equal(sums[2], np.where(d < r, v, 0.0).max(axis=1))    # |v| of eq (31)
+    for c, p in zip(sums, path_forces.py_func(*args)):
+        assert c == pytest.approx(p, rel=1e-12, abs=1e-12)
