@@ -64,6 +64,7 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import osqp
@@ -84,6 +85,8 @@ _VX_TOLERANCE_MPS = 1e-3
 # docstring, "OSQP settings"); no time_limit (OSQP's default 1e10 s: none).
 _OSQP_SETTINGS = dict(eps_abs=1e-3, eps_rel=1e-3, warm_starting=True, polishing=False,
                       adaptive_rho_interval=25, check_termination=10, scaling=1, alpha=1.2)
+_OSQP_INFTY = float(osqp.constant("OSQP_INFTY"))  # OSQP's interface clamps l and u to +-this
+_OSQP_SOLVED = int(osqp.SolverStatus.OSQP_SOLVED)
 
 
 @dataclass(frozen=True)
@@ -316,8 +319,8 @@ class LateralMpc:
         self._p_dense = np.zeros((n, n))              # the delta-u block set by _qp_data
         self._p_dense[n_c, n_c] = 2.0 * mp.rho                             # eq (39) rho eps^2
         self._px, self._ax = np.empty(self._p_csc.nnz), np.empty(self._a_csc.nnz)
-        self._l = np.full(m, -np.inf)
-        self._u = np.full(m, np.inf)
+        self._l = np.full(m, -_OSQP_INFTY)           # OSQP's infinity, as its interface clamps
+        self._u = np.full(m, _OSQP_INFTY)
         self._l[n_c:2 * n_c], self._u[n_c:2 * n_c] = -1.0, 1.0
         self._l[-1] = 0.0
         self._q = np.zeros(n)
@@ -329,7 +332,7 @@ class LateralMpc:
     def reset(self) -> None:
         """Forget the last steering, the solver's warm start and the model (a new episode)."""
         self._u_prev = 0.0
-        self._solver: osqp.OSQP | None = None
+        self._solver: Any = None                      # OSQP's compiled solver object
         self._model_vx: float | None = None
 
     def _predict(self, ego: EgoState) -> tuple[np.ndarray, np.ndarray]:
@@ -359,25 +362,29 @@ class LateralMpc:
                  self._u_prev, mp.q_yaw, mp.q_y, self._r_u, self._beta_max, self._ay_max,
                  self._delta_max, self._p_dense, self._a_dense, self._p_pattern,
                  self._a_pattern, self._px, self._ax, self._q, self._l, self._u)
-        if self._solver is None:
-            self._solver = osqp.OSQP()
+        solver = self._solver
+        if solver is None:
+            interface = osqp.OSQP()
             p_csc, a_csc = self._p_csc.copy(), self._a_csc.copy()
             p_csc.data, a_csc.data = self._px.copy(), self._ax.copy()
-            self._solver.setup(p_csc, self._q, a_csc, self._l, self._u, verbose=False,
-                               max_iter=mp.max_iter, **_OSQP_SETTINGS)
-        else:
-            self._solver.update(q=self._q, l=self._l, u=self._u, Px=self._px, Ax=self._ax)
-        res = self._solver.solve(raise_error=False)
-        status = str(res.info.status)
-        solved = res.info.status_val == osqp.SolverStatus.OSQP_SOLVED
+            interface.setup(p_csc, self._q, a_csc, self._l, self._u, verbose=False,
+                            max_iter=mp.max_iter, **_OSQP_SETTINGS)
+            solver = self._solver = interface._solver
+        else:                                    # what OSQP.update does, minus its bookkeeping
+            solver.update_data_vec(q=self._q, l=self._l, u=self._u)
+            solver.update_data_mat(P_x=self._px, P_i=None, A_x=self._ax, A_i=None)
+        solver.solve()
+        info = solver.info
+        solved = info.status_val == _OSQP_SOLVED
         slack = 0.0
         if solved:
-            z0 = min(max(float(res.x[0]), -1.0), 1.0)
-            slack = max(float(res.x[n_c]), 0.0)
+            x = solver.solution.x                                # a copy at each access
+            z0 = min(max(float(x[0]), -1.0), 1.0)
+            slack = max(float(x[n_c]), 0.0)
             steer = min(max(self._u_prev + z0 * self._du_max, -self._delta_max), self._delta_max)
         else:
             steer = self._u_prev                                 # hold the last steering
         self._u_prev = steer                                     # eq (43)
-        return steer, MpcDebug(status=status, solved=solved,
+        return steer, MpcDebug(status=info.status, solved=solved,
                                solve_ms=(time.perf_counter() - t0) * 1e3,
-                               iterations=int(res.info.iter), slack=slack)
+                               iterations=info.iter, slack=slack)
