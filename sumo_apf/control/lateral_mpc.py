@@ -27,8 +27,9 @@ Choices where the paper is silent or differs:
   far below OSQP's tolerance); the Y row, which carries the heading, is exact every step.
 - Compiled core: the discretisation, the prediction and the QP's data (P, q, the soft rows of A,
   l, u, and their CSC values) are numba kernels (:mod:`sumo_apf.jit`) over floats and arrays
-  that the class keeps; a step costs a few microseconds of them besides OSQP's update (a
-  refactorisation: P changes) and solve.
+  that the class keeps; a step costs a few microseconds of them (about 5 of them rediscretising:
+  vx moves beyond the tolerance at almost every step of a bench episode) besides OSQP's update
+  (a refactorisation: P changes) and solve.
 - The cost (39) penalises all N_c increments; epsilon is shared by the sideslip and lateral
   acceleration bounds, each normalised by its limit (|beta| / beta_max <= 1 + eps); the steering
   angle and rate bounds are hard (always feasible: delta-u = 0 satisfies them).
@@ -56,15 +57,21 @@ OSQP redoes its Ruiz scaling at every update of P (each step): ~2 us per scaling
 (none: 2.1e-4 rad). alpha 1.2 converges in fewer iterations (lane change p99 50 -> 37 us). The
 others did not pay: adaptive rho off left 1 % unsolved (median 103 us); its interval 50 or 100,
 sigma 1e-4, rho 0.01 or 1 changed < 1 us; no warm start +7 us, polishing +6 us, eps 1e-4 +7 us;
-eps 1e-2 saved 7 us at 8 times the error. What stays is ~20 us per step of OSQP's Python
-wrapper and KKT refactorisation plus ~1.4 us per iteration.
+eps 1e-2 saved 7 us at 8 times the error.
+
+Per step, after the first (set up through ``osqp.OSQP``), the update and solve go to the compiled
+solver object that interface wraps, ``update_data_vec`` then ``update_data_mat`` then ``solve``:
+the interface's own update adds only its clamp of l and u to +-OSQP_INFTY (l and u hold that
+value instead of +-inf, so OSQP receives the same numbers) and bookkeeping for derivatives; its
+solve, a results object. Status, iterations and the solution are read once. Results are bit for
+bit those of the interface; the bench's mpc lap fell from 82 to 62 us per step (1200 veh/h/lane;
+300: 77 to 58-63), a replay of its 400 steps from 49.6 to 40.4 us (median).
 """
 from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 import osqp
@@ -89,8 +96,7 @@ _OSQP_INFTY = float(osqp.constant("OSQP_INFTY"))  # OSQP's interface clamps l an
 _OSQP_SOLVED = int(osqp.SolverStatus.OSQP_SOLVED)
 
 
-@dataclass(frozen=True)
-class MpcDebug:
+class MpcDebug(NamedTuple):
     """One update's record: OSQP status, whether its solution was applied, wall time of the
     update (ms, informative only), OSQP iterations, slack epsilon (fraction of the bounds)."""
     status: str
@@ -371,16 +377,16 @@ class LateralMpc:
                             max_iter=mp.max_iter, **_OSQP_SETTINGS)
             solver = self._solver = interface._solver
         else:                                    # what OSQP.update does, minus its bookkeeping
-            solver.update_data_vec(q=self._q, l=self._l, u=self._u)
-            solver.update_data_mat(P_x=self._px, P_i=None, A_x=self._ax, A_i=None)
+            solver.update_data_vec(self._q, self._l, self._u)               # q, l, u
+            solver.update_data_mat(self._px, None, self._ax, None)          # all of P, A
         solver.solve()
         info = solver.info
         solved = info.status_val == _OSQP_SOLVED
         slack = 0.0
         if solved:
-            x = solver.solution.x                                # a copy at each access
-            z0 = min(max(float(x[0]), -1.0), 1.0)
-            slack = max(float(x[n_c]), 0.0)
+            x = solver.solution.x.tolist()                       # floats, in one call
+            z0 = min(max(x[0], -1.0), 1.0)
+            slack = max(x[n_c], 0.0)
             steer = min(max(self._u_prev + z0 * self._du_max, -self._delta_max), self._delta_max)
         else:
             steer = self._u_prev                                 # hold the last steering
