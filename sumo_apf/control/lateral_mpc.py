@@ -27,8 +27,9 @@ Choices where the paper is silent or differs:
   far below OSQP's tolerance); the Y row, which carries the heading, is exact every step.
 - Compiled core: the discretisation, the prediction and the QP's data (P, q, the soft rows of A,
   l, u, and their CSC values) are numba kernels (:mod:`sumo_apf.jit`) over floats and arrays
-  that the class keeps; a step costs a few microseconds of them besides OSQP's update (a
-  refactorisation: P changes) and solve.
+  that the class keeps; a step costs a few microseconds of them (about 5 of them rediscretising:
+  vx moves beyond the tolerance at almost every step of a bench episode) besides OSQP's update
+  (a refactorisation: P changes) and solve.
 - The cost (39) penalises all N_c increments; epsilon is shared by the sideslip and lateral
   acceleration bounds, each normalised by its limit (|beta| / beta_max <= 1 + eps); the steering
   angle and rate bounds are hard (always feasible: delta-u = 0 satisfies them).
@@ -56,14 +57,21 @@ OSQP redoes its Ruiz scaling at every update of P (each step): ~2 us per scaling
 (none: 2.1e-4 rad). alpha 1.2 converges in fewer iterations (lane change p99 50 -> 37 us). The
 others did not pay: adaptive rho off left 1 % unsolved (median 103 us); its interval 50 or 100,
 sigma 1e-4, rho 0.01 or 1 changed < 1 us; no warm start +7 us, polishing +6 us, eps 1e-4 +7 us;
-eps 1e-2 saved 7 us at 8 times the error. What stays is ~20 us per step of OSQP's Python
-wrapper and KKT refactorisation plus ~1.4 us per iteration.
+eps 1e-2 saved 7 us at 8 times the error.
+
+Per step, after the first (set up through ``osqp.OSQP``), the update and solve go to the compiled
+solver object that interface wraps, ``update_data_vec`` then ``update_data_mat`` then ``solve``:
+the interface's own update adds only its clamp of l and u to +-OSQP_INFTY (l and u hold that
+value instead of +-inf, so OSQP receives the same numbers) and bookkeeping for derivatives; its
+solve, a results object. Status, iterations and the solution are read once. Results are bit for
+bit those of the interface; the bench's mpc lap fell from 82 to 62 us per step (1200 veh/h/lane;
+300: 77 to 58-63), a replay of its 400 steps from 49.6 to 40.4 us (median).
 """
 from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass
+from typing import Any, NamedTuple
 
 import numpy as np
 import osqp
@@ -84,10 +92,11 @@ _VX_TOLERANCE_MPS = 1e-3
 # docstring, "OSQP settings"); no time_limit (OSQP's default 1e10 s: none).
 _OSQP_SETTINGS = dict(eps_abs=1e-3, eps_rel=1e-3, warm_starting=True, polishing=False,
                       adaptive_rho_interval=25, check_termination=10, scaling=1, alpha=1.2)
+_OSQP_INFTY = float(osqp.constant("OSQP_INFTY"))  # OSQP's interface clamps l and u to +-this
+_OSQP_SOLVED = int(osqp.SolverStatus.OSQP_SOLVED)
 
 
-@dataclass(frozen=True)
-class MpcDebug:
+class MpcDebug(NamedTuple):
     """One update's record: OSQP status, whether its solution was applied, wall time of the
     update (ms, informative only), OSQP iterations, slack epsilon (fraction of the bounds)."""
     status: str
@@ -316,8 +325,8 @@ class LateralMpc:
         self._p_dense = np.zeros((n, n))              # the delta-u block set by _qp_data
         self._p_dense[n_c, n_c] = 2.0 * mp.rho                             # eq (39) rho eps^2
         self._px, self._ax = np.empty(self._p_csc.nnz), np.empty(self._a_csc.nnz)
-        self._l = np.full(m, -np.inf)
-        self._u = np.full(m, np.inf)
+        self._l = np.full(m, -_OSQP_INFTY)           # OSQP's infinity, as its interface clamps
+        self._u = np.full(m, _OSQP_INFTY)
         self._l[n_c:2 * n_c], self._u[n_c:2 * n_c] = -1.0, 1.0
         self._l[-1] = 0.0
         self._q = np.zeros(n)
@@ -329,7 +338,7 @@ class LateralMpc:
     def reset(self) -> None:
         """Forget the last steering, the solver's warm start and the model (a new episode)."""
         self._u_prev = 0.0
-        self._solver: osqp.OSQP | None = None
+        self._solver: Any = None                      # OSQP's compiled solver object
         self._model_vx: float | None = None
 
     def _predict(self, ego: EgoState) -> tuple[np.ndarray, np.ndarray]:
@@ -359,25 +368,29 @@ class LateralMpc:
                  self._u_prev, mp.q_yaw, mp.q_y, self._r_u, self._beta_max, self._ay_max,
                  self._delta_max, self._p_dense, self._a_dense, self._p_pattern,
                  self._a_pattern, self._px, self._ax, self._q, self._l, self._u)
-        if self._solver is None:
-            self._solver = osqp.OSQP()
+        solver = self._solver
+        if solver is None:
+            interface = osqp.OSQP()
             p_csc, a_csc = self._p_csc.copy(), self._a_csc.copy()
             p_csc.data, a_csc.data = self._px.copy(), self._ax.copy()
-            self._solver.setup(p_csc, self._q, a_csc, self._l, self._u, verbose=False,
-                               max_iter=mp.max_iter, **_OSQP_SETTINGS)
-        else:
-            self._solver.update(q=self._q, l=self._l, u=self._u, Px=self._px, Ax=self._ax)
-        res = self._solver.solve(raise_error=False)
-        status = str(res.info.status)
-        solved = res.info.status_val == osqp.SolverStatus.OSQP_SOLVED
+            interface.setup(p_csc, self._q, a_csc, self._l, self._u, verbose=False,
+                            max_iter=mp.max_iter, **_OSQP_SETTINGS)
+            solver = self._solver = interface._solver
+        else:                                    # what OSQP.update does, minus its bookkeeping
+            solver.update_data_vec(self._q, self._l, self._u)               # q, l, u
+            solver.update_data_mat(self._px, None, self._ax, None)          # all of P, A
+        solver.solve()
+        info = solver.info
+        solved = info.status_val == _OSQP_SOLVED
         slack = 0.0
         if solved:
-            z0 = min(max(float(res.x[0]), -1.0), 1.0)
-            slack = max(float(res.x[n_c]), 0.0)
+            x = solver.solution.x.tolist()                       # floats, in one call
+            z0 = min(max(x[0], -1.0), 1.0)
+            slack = max(x[n_c], 0.0)
             steer = min(max(self._u_prev + z0 * self._du_max, -self._delta_max), self._delta_max)
         else:
             steer = self._u_prev                                 # hold the last steering
         self._u_prev = steer                                     # eq (43)
-        return steer, MpcDebug(status=status, solved=solved,
+        return steer, MpcDebug(status=info.status, solved=solved,
                                solve_ms=(time.perf_counter() - t0) * 1e3,
-                               iterations=int(res.info.iter), slack=slack)
+                               iterations=info.iter, slack=slack)
