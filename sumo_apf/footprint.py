@@ -32,7 +32,7 @@ from typing import NamedTuple
 import numpy as np
 
 from sumo_apf.jit import kernel
-from sumo_apf.kernel_arrays import kernel_array
+from sumo_apf.kernel_arrays import is_kernel_array, kernel_array
 from sumo_apf.params import VehicleParams
 
 # local corner coordinates in half lengths / half widths, counter-clockwise from the rear-right
@@ -81,6 +81,12 @@ def corners(x_m, y_m, yaw_rad, length_m, width_m) -> np.ndarray:
 def _columns(fields: tuple) -> tuple[tuple[int, ...], list[np.ndarray]]:
     """Fields of rectangles broadcast together: their common shape and the fields as
     C-contiguous float arrays of one dimension (what the kernels take)."""
+    size = np.size(fields[0])
+    for v in fields:
+        if not (is_kernel_array(v) and v.size == size):
+            break
+    else:  # the loop's columns: as they are
+        return (size,), list(fields)
     arrays = [np.asarray(v, dtype=float) for v in fields]
     shape = max(arrays, key=np.ndim).shape
     if any(a.shape != shape and a.ndim for a in arrays):  # else only numbers to repeat
@@ -104,7 +110,7 @@ def half_extents(yaw_rad, length_m, width_m) -> tuple:
     if not shape:
         return box_half_extents(*(float(c[0]) for c in cols))
     hx, hy = _half_extents_of(*cols)
-    return hx.reshape(shape), hy.reshape(shape)
+    return (hx, hy) if len(shape) == 1 else (hx.reshape(shape), hy.reshape(shape))
 
 
 @kernel("UniTuple(float64, 2)(float64, float64, float64)")

@@ -22,6 +22,7 @@ Frenet frame", ICRA 2010 (the road-aligned frame).
 """
 from __future__ import annotations
 
+import bisect
 import math
 from dataclasses import dataclass, field
 from typing import Any
@@ -52,6 +53,11 @@ class ReferenceLine:
     seg_dir: np.ndarray = field(init=False, repr=False)       # unit direction of each segment
     seg_len: np.ndarray = field(init=False, repr=False)
     _index: Any = field(init=False, repr=False, compare=False)  # (k-d tree, segment of each sample)
+    _segments: np.ndarray = field(init=False, repr=False, compare=False)  # every segment's index
+    # s_vertex, points and seg_dir as Python floats (one point's conversions)
+    _s_list: list = field(init=False, repr=False, compare=False)
+    _point_list: list = field(init=False, repr=False, compare=False)
+    _dir_list: list = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         pts = np.asarray(self.points, dtype=float)
@@ -67,10 +73,14 @@ class ReferenceLine:
         blend = np.minimum(HEADING_BLEND_M, 0.5 * np.minimum(lengths[:-1], lengths[1:]))
         blend = np.concatenate([[0.0], blend, [0.0]])             # none at the line's ends
         knot_s = np.column_stack([s_vertex[:-1] + blend[:-1], s_vertex[1:] - blend[1:]]).ravel()
+        seg_dir = steps / lengths[:, None]
         for name, value in (("points", pts), ("s_vertex", s_vertex), ("knot_s", knot_s),
                             ("knot_heading", np.repeat(heading, 2)),
-                            ("seg_dir", steps / lengths[:, None]),
-                            ("seg_len", lengths), ("_index", None)):
+                            ("seg_dir", seg_dir),
+                            ("seg_len", lengths), ("_index", None),
+                            ("_segments", np.arange(len(lengths), dtype=np.int64)),
+                            ("_s_list", s_vertex.tolist()), ("_point_list", pts.tolist()),
+                            ("_dir_list", seg_dir.tolist())):
             object.__setattr__(self, name, value)
         if len(lengths) > INDEX_MIN_SEGMENTS:
             per_seg = np.ceil(lengths / INDEX_SAMPLE_M).astype(int) + 1
@@ -100,11 +110,18 @@ class ReferenceLine:
                         self._candidates(px, py))
         return s.reshape(x.shape)[()], d.reshape(x.shape)[()]
 
+    def frenet_point(self, x_m: float, y_m: float) -> tuple[float, float]:
+        """(s, d) of one point (floats): :meth:`frenet`'s numbers without its arrays."""
+        segments = self._segments if self._index is None else self._candidates(
+            np.array([x_m]), np.array([y_m]))
+        return _project_point(x_m, y_m, self.points, self.s_vertex, self.seg_dir, self.seg_len,
+                              segments)
+
     def _candidates(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
         """The segments that may be nearest to some point: all of them, or on a long line those
         the k-d tree finds near the points (module docstring)."""
         if self._index is None or x.size == 0:
-            return np.arange(len(self.seg_len), dtype=np.int64)
+            return self._segments
         tree, seg = self._index
         pts = np.column_stack([x, y])
         r0, _ = tree.query(pts)
@@ -128,12 +145,25 @@ class ReferenceLine:
         t = s - self.s_vertex[j]
         return (self.points[j, 0] + t * ux - d * uy, self.points[j, 1] + t * uy + d * ux)
 
+    def xy_point(self, s_m: float, d_m: float) -> tuple[float, float]:
+        """:meth:`xy` of one Frenet point (floats)."""
+        j = min(max(bisect.bisect_right(self._s_list, s_m) - 1, 0), len(self.seg_len) - 1)
+        (ax, ay), (ux, uy) = self._point_list[j], self._dir_list[j]
+        t = s_m - self._s_list[j]
+        return ax + t * ux - d_m * uy, ay + t * uy + d_m * ux
+
     def heading(self, s_m) -> np.ndarray:
         """theta(s): the line's heading (rad, mathematical, unwrapped along the line)."""
         s = np.asarray(s_m, dtype=float)
         if self.straight:                                       # one heading (what interp gives)
             return np.full(s.shape, self.knot_heading[0])
         return np.interp(s, self.knot_s, self.knot_heading)
+
+    def heading_at(self, s_m: float) -> float:
+        """theta(s) of one arc length (a float): :meth:`heading`'s number."""
+        if self.straight:
+            return float(self.knot_heading[0])
+        return float(np.interp(s_m, self.knot_s, self.knot_heading))
 
     def curvature(self, s_m) -> np.ndarray:
         """kappa(s) (1/m, positive turning left): the heading's change across the window about s
@@ -146,27 +176,36 @@ class ReferenceLine:
         return (self.heading(hi) - self.heading(lo)) / (hi - lo)
 
 
+@kernel("UniTuple(float64, 2)(float64, float64, float64[:, ::1], float64[::1], float64[:, ::1], "
+        "float64[::1], int64[::1])")
+def _project_point(x_m, y_m, points, s_vertex, seg_dir, seg_len, segments):
+    """(s, d) of one point on its nearest segment among ``segments`` (the first of equals; the end
+    segments extend beyond the line's ends; :class:`ReferenceLine`'s arrays); nan for nan."""
+    last = seg_len.size - 1
+    best = math.inf
+    s = d = math.nan
+    for j in segments:
+        dx, dy = x_m - points[j, 0], y_m - points[j, 1]
+        ux, uy = seg_dir[j, 0], seg_dir[j, 1]
+        t = dx * ux + dy * uy
+        if j > 0:
+            t = max(t, 0.0)
+        if j < last:
+            t = min(t, seg_len[j])
+        dist2 = (dx - t * ux) ** 2 + (dy - t * uy) ** 2
+        if dist2 < best:
+            best = dist2
+            s = s_vertex[j] + t
+            d = dy * ux - dx * uy
+    return s, d
+
+
 @kernel("UniTuple(float64[::1], 2)(float64[::1], float64[::1], float64[:, ::1], float64[::1], "
         "float64[:, ::1], float64[::1], int64[::1])")
 def _project(x_m, y_m, points, s_vertex, seg_dir, seg_len, segments):
-    """(s, d) of points on their nearest segment among ``segments`` (the first of equals; the
-    end segments extend beyond the line's ends; :class:`ReferenceLine`'s arrays); nan for nan."""
-    last = seg_len.size - 1
-    s = np.full(x_m.size, np.nan)
-    d = np.full(x_m.size, np.nan)
+    """:func:`_project_point` of points (arrays of one shape)."""
+    s = np.empty(x_m.size)
+    d = np.empty(x_m.size)
     for i in range(x_m.size):
-        best = math.inf
-        for j in segments:
-            dx, dy = x_m[i] - points[j, 0], y_m[i] - points[j, 1]
-            ux, uy = seg_dir[j, 0], seg_dir[j, 1]
-            t = dx * ux + dy * uy
-            if j > 0:
-                t = max(t, 0.0)
-            if j < last:
-                t = min(t, seg_len[j])
-            dist2 = (dx - t * ux) ** 2 + (dy - t * uy) ** 2
-            if dist2 < best:
-                best = dist2
-                s[i] = s_vertex[j] + t
-                d[i] = dy * ux - dx * uy
+        s[i], d[i] = _project_point(x_m[i], y_m[i], points, s_vertex, seg_dir, seg_len, segments)
     return s, d

@@ -18,7 +18,7 @@ rate) over the horizon. On a straight road both frames coincide.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -34,11 +34,11 @@ class RoadFrame:
     """The road frame of a reference line and the planner's lanes."""
     line: ReferenceLine
     road: Road
+    #: Y of d = 0 (lane 0's centre) in the road frame
+    y0_m: float = field(init=False, repr=False, compare=False)
 
-    @property
-    def y0_m(self) -> float:
-        """Y of d = 0 (lane 0's centre) in the road frame."""
-        return self.road.lane_centre_m(0)
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "y0_m", self.road.lane_centre_m(0))
 
     # ---- network -> road frame ---------------------------------------------------------------
     def points(self, x_m, y_m, yaw_rad) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -46,10 +46,15 @@ class RoadFrame:
         s, d = self.line.frenet(x_m, y_m)
         return s, d + self.y0_m, np.asarray(yaw_rad, dtype=float) - self.line.heading(s)
 
+    def point(self, x_m: float, y_m: float, yaw_rad: float) -> tuple[float, float, float]:
+        """:meth:`points` of one network point with its heading (floats)."""
+        s, d = self.line.frenet_point(x_m, y_m)
+        return s, d + self.y0_m, yaw_rad - self.line.heading_at(s)
+
     def ego(self, ego: EgoState) -> EgoState:
         """The ego in the road frame (body-frame velocities, yaw rate and acceleration as they are)."""
-        x, y, yaw = self.points(ego.x_m, ego.y_m, ego.yaw_rad)
-        return replace(ego, x_m=float(x), y_m=float(y), yaw_rad=float(yaw))
+        x, y, yaw = self.point(ego.x_m, ego.y_m, ego.yaw_rad)
+        return EgoState(x, y, yaw, ego.vx_mps, ego.vy_mps, ego.yaw_rate_rps, ego.ax_mps2)
 
     def s_d(self, x_m, y_m) -> tuple[np.ndarray, np.ndarray]:
         """(s, d) of network points: along the route and from lane 0's centre, positive left."""
@@ -61,6 +66,10 @@ class RoadFrame:
         s = np.asarray(x_m, dtype=float)
         x, y = self.line.xy(s, np.asarray(y_m, dtype=float) - self.y0_m)
         return x, y, np.asarray(yaw_rad, dtype=float) + self.line.heading(s)
+
+    def to_network_point(self, x_m: float, y_m: float) -> tuple[float, float]:
+        """:meth:`to_network`'s network (x, y) of one road-frame point (floats)."""
+        return self.line.xy_point(x_m, y_m - self.y0_m)
 
     # ---- the trackers' frame -----------------------------------------------------------------
     def for_tracking(self, ego: EgoState, plan: Plan) -> tuple[EgoState, Plan]:

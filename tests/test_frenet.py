@@ -155,3 +155,27 @@ def test_projection_kernel_matches_plain_python():
     to_vertex = np.hypot(x[1:, None] - line.points[:, 0], y[1:, None] - line.points[:, 1])
     assert (np.abs(d[1:]) <= to_vertex.min(axis=1) + 1e-9).all()
     assert (np.abs(d[1:]) < to_vertex.min(axis=1) - 1.0).any()
+
+
+def test_one_point_conversions_give_the_arrays_numbers():
+    """frenet_point / heading_at / xy_point and RoadFrame.point / to_network_point: the same
+    floats as the array methods, on a curve, before its start and after its end."""
+    from sumo_apf.frenet import _project_point
+
+    line = arc(step_m=7.0)
+    frame = RoadFrame(line, Road(n_lanes=3, lane_width_m=3.5))
+    rng = np.random.default_rng(5)
+    x, y, yaw = rng.uniform(-50.0, 350.0, 40), rng.uniform(-50.0, 350.0, 40), rng.uniform(-3, 3, 40)
+    s, d = line.frenet(x, y)
+    rx, ry, ryaw = frame.points(x, y, yaw)
+    for k in range(x.size):
+        assert line.frenet_point(float(x[k]), float(y[k])) == (s[k], d[k])
+        assert line.heading_at(float(s[k])) == line.heading(s[k])
+        assert line.xy_point(float(s[k]), float(d[k])) == tuple(line.xy(s[k], d[k]))
+        assert frame.point(float(x[k]), float(y[k]), float(yaw[k])) == (rx[k], ry[k], ryaw[k])
+        assert frame.to_network_point(float(rx[k]), float(ry[k])) \
+            == tuple(frame.to_network(rx[k], ry[k])[:2])
+    segments = np.arange(len(line.seg_len), dtype=np.int64)
+    for px, py in ((30.0, 4.0), (np.nan, 1.0), (-20.0, 5.0)):
+        assert_compiled_matches_python(_project_point, px, py, line.points, line.s_vertex,
+                                       line.seg_dir, line.seg_len, segments)

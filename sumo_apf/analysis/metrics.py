@@ -95,8 +95,7 @@ def leader(ego: Rect, others: Rect, speed_mps) -> tuple[float, float]:
     The ego's footprint by floats (centre, heading, size), the others' by arrays of shape (N,)
     with their speeds; Y extents are those of the footprints' axis-aligned bounding boxes, so a
     vehicle straddling two lanes leads in both."""
-    columns = [kernel_array(v) for v in (*others, speed_mps)]
-    return _leader(*(float(v) for v in ego), *columns)
+    return _leader(*(float(v) for v in ego), *(kernel_array(v) for v in (*others, speed_mps)))
 
 
 @kernel("UniTuple(float64, 2)(float64, float64, float64, float64, float64, float64[::1], "
@@ -172,10 +171,13 @@ def lane_changes(lane_index) -> int:
 
 
 def edge_margin_m(y_m, yaw_rad, length_m: float, width_m: float, y_right_m: float,
-                  y_left_m: float) -> np.ndarray:
+                  y_left_m: float) -> float | np.ndarray:
     """Per step, the distance from the footprint (centre Y ``y_m``, heading ``yaw_rad``) to the
-    nearer outer edge of the road [y_right_m, y_left_m]; negative by how far it crossed one."""
+    nearer outer edge of the road [y_right_m, y_left_m]; negative by how far it crossed one. A
+    float for floats (the loop's step)."""
     _, hy = half_extents(yaw_rad, length_m, width_m)
+    if type(hy) is float and type(y_m) is float:
+        return min(y_left_m - (y_m + hy), (y_m - hy) - y_right_m)
     y = np.asarray(y_m, dtype=float)
     return np.minimum(y_left_m - (y + hy), (y - hy) - y_right_m)
 

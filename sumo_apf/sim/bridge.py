@@ -199,6 +199,7 @@ class SumoBridge:
         self._lengths: dict[str, float] = {}  # scripted actors' lengths, read once
         self._ego_margin_m = 0.0  # sim.ego_lateral_margin_m for our ego, 0 for a SUMO-driven one
         self._shown_width_m: float | None = None  # the ego's width in SUMO now (sim/ego_box.py)
+        self._boundaries_m: tuple[float, ...] = ()  # between the road's lanes (sim/ego_box.py)
         self.route_id = "r_road"
         self.network: Network | None = None  # the road model, read at start
         self.frame: RoadFrame | None = None  # its road frame (sensing converts into it)
@@ -223,6 +224,7 @@ class SumoBridge:
         except RoadError as e:
             raise SumoError(str(e)) from e
         self.network, self.frame = net, RoadFrame(net.line, net.road)
+        self._boundaries_m = lane_boundaries_m(net.road)
         self.n_lanes, self.road_length_m = net.road.n_lanes, net.length_m
         self.lane_speed_mps = list(net.lane_speeds_mps)
         cmd = sumo_command(self.config)
@@ -328,9 +330,8 @@ class SumoBridge:
     def _shown_lateral_box(self, y_m: float) -> tuple[float, float]:
         """(centre offset, width) of the box SUMO is shown of our ego with its centre at ``y_m``."""
         cfg = self.config
-        return lateral_box(y_m, cfg.ego_width_m, self._ego_margin_m,
-                           lane_boundaries_m(self._road_frame().road), cfg.ego_margin_within_lanes,
-                           cfg.lateral_resolution_m)
+        return lateral_box(y_m, cfg.ego_width_m, self._ego_margin_m, self._boundaries_m,
+                           cfg.ego_margin_within_lanes, cfg.lateral_resolution_m)
 
     def _road_frame(self) -> RoadFrame:
         if self.frame is None:
@@ -450,11 +451,10 @@ class SumoBridge:
         # SUMO's lateral position is that of the pushed front bumper; the shown box's centre
         # line is it shifted across the road (sim/ego_box.py), in the road frame
         frame = self._road_frame()
-        x_road, y_road, _ = frame.points(xf, yf, state.yaw_rad)
-        offset, width = self._shown_lateral_box(float(y_road))
+        x_road, y_road, _ = frame.point(xf, yf, state.yaw_rad)
+        offset, width = self._shown_lateral_box(y_road)
         if offset:
-            xs, ys, _ = frame.to_network(x_road, y_road + offset)
-            xf, yf = float(xs), float(ys)
+            xf, yf = frame.to_network_point(x_road, y_road + offset)
         try:
             if self._shown_width_m is None or abs(width - self._shown_width_m) > 1e-4:
                 api.vehicle.setWidth(self._ego_id, width)

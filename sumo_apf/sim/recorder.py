@@ -47,7 +47,7 @@ class Recorder:
         self.collided = np.zeros(n_steps, dtype=bool)
         self.keep_tables = keep_tables
         self.actors_radius_m = actors_radius_m
-        self.vehicle_rows: list[tuple] = []  # (step, VehicleRow) of every vehicle sensed
+        self.vehicles: list[tuple[int, tuple[VehicleRow, ...]]] = []  # (step, rows) sensed
 
     def add(self, t: float, ego: EgoState, d: Decision, lane: int, ego_road: EgoState,
             safe: Assessment) -> None:
@@ -87,8 +87,7 @@ class Recorder:
 
     def add_vehicles(self, vehicles: tuple[VehicleRow, ...]) -> None:
         """The vehicles sensed at this step (before :meth:`add`), for the conflicts and actors.csv."""
-        k = self.n
-        self.vehicle_rows.extend((k, *v) for v in vehicles)
+        self.vehicles.append((self.n, vehicles))
 
     def si(self, column: str) -> np.ndarray:
         """A recorded column as recorded (SI: angles in radians), the steps so far."""
@@ -115,7 +114,7 @@ class Recorder:
     def others(self) -> tuple[conflicts.OthersTrack, conflicts.OthersTrack]:
         """Every vehicle sensed, one row per vehicle and recorded step: in network coordinates
         and in the road frame."""
-        rows = [r for r in self.vehicle_rows if r[0] < self.n]
+        rows = [(k, *v) for k, vehicles in self.vehicles if k < self.n for v in vehicles]
         cols: list[Any] = list(zip(*rows)) if rows else [() for _ in range(12)]
         step, vid, x, y, yaw, speed, lane, length, width, rx, ry, ryaw = (np.array(c) for c in cols)
         common = dict(step=step, id=vid, speed_mps=speed, lane_index=lane, length_m=length,

@@ -12,7 +12,6 @@ import numpy as np
 from sumo_apf import footprint
 from sumo_apf.analysis import metrics
 from sumo_apf.jit import kernel
-from sumo_apf.kernel_arrays import kernel_array
 from sumo_apf.params import Params
 from sumo_apf.sim.sensing import Sensed
 from sumo_apf.snapshot import Road
@@ -54,12 +53,10 @@ class SafetyCheck:
         """This step's assessment (the class docstring)."""
         vp, road = self.vehicle, self.road
         seen = sensed.arrays  # road frame
-        xs, ys, yaws, lens, wids, vxs, vys = sensed.network_arrays()
-        speeds = np.hypot(seen.vx_mps, seen.vy_mps)
+        others = footprint.Rect(*sensed.network[:5])
         ego_box = footprint.ego_footprint(ego.x_m, ego.y_m, ego.yaw_rad, vp)
         road_box = footprint.ego_footprint(ego_road.x_m, ego_road.y_m, ego_road.yaw_rad, vp)
-        others = footprint.Rect(xs, ys, yaws, lens, wids)
-        gaps = footprint.distance(ego_box, others) if len(xs) else np.array([math.inf])
+        gaps = footprint.distance(ego_box, others) if len(seen.x_m) else np.array([math.inf])
         min_gap = float(gaps.min())
         hit = min_gap == 0.0  # distance is 0 exactly where the footprints overlap
         ids = {o.id: i for i, o in enumerate(sensed.obstacles)}
@@ -70,12 +67,14 @@ class SafetyCheck:
         contact_speed = math.nan
         if hit:  # the relative speed to the vehicle touched (the nearest)
             j = int(np.argmin(gaps))
+            _, _, _, _, _, vxs, vys = sensed.network_arrays()
             vx_e, vy_e = ego.earth_velocity
             contact_speed = math.hypot(vx_e - vxs[j], vy_e - vys[j])
         edge = float(metrics.edge_margin_m(road_box[1], road_box[2], vp.length_m, vp.width_m,
                                            road.y_right_m, road.y_left_m))
         lead_gap, lead_speed = metrics.leader(
-            road_box, footprint.Rect(seen.x_m, seen.y_m, seen.yaw_rad, lens, wids), speeds)
+            road_box, footprint.Rect(seen.x_m, seen.y_m, seen.yaw_rad, seen.length_m,
+                                     seen.width_m), np.hypot(seen.vx_mps, seen.vy_mps))
         return Assessment(hit, min_gap, contact_speed, edge, lead_gap, lead_speed, n_vehicles,
                           road_box)
 
@@ -90,9 +89,8 @@ def contact_since(before: tuple[tuple, dict[str, int], tuple], ego_box: tuple,
         return False
     i0 = np.array([ids0[v] for v in common], dtype=np.int64)
     i1 = np.array([ids[v] for v in common], dtype=np.int64)
-    columns = [kernel_array(a) for a in (*others0[:2], *others[:2], *others[3:])]
-    if not _within_reach(*(float(v) for v in box0[:2]), *(float(v) for v in ego_box), i0, i1,
-                         *columns):
+    if not _within_reach(box0[0], box0[1], *ego_box, i0, i1, *others0[:2], *others[:2],
+                         *others[3:]):
         return False
     return bool(footprint.swept_contact(box0, ego_box, tuple(a[i0] for a in others0),
                                         tuple(a[i1] for a in others), resolution_m).any())
