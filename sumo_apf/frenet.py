@@ -30,7 +30,7 @@ from typing import Any
 import numpy as np
 
 from sumo_apf.jit import kernel
-from sumo_apf.kernel_arrays import kernel_array
+from sumo_apf.kernel_arrays import is_kernel_array, kernel_array
 
 #: kappa(s) is the heading's slope averaged over this length: a polyline's heading is piecewise
 #: constant, so its raw slope is a sequence of spikes at the vertices.
@@ -103,6 +103,9 @@ class ReferenceLine:
 
     def frenet(self, x_m, y_m) -> tuple[np.ndarray, np.ndarray]:
         """(s, d) of points (arrays of any equal shape; numbers for numbers)."""
+        if is_kernel_array(x_m) and is_kernel_array(y_m):  # the loop's columns: as they are
+            return _project(x_m, y_m, self.points, self.s_vertex, self.seg_dir, self.seg_len,
+                            self._candidates(x_m, y_m))
         x = np.asarray(x_m, dtype=float)
         y = np.asarray(y_m, dtype=float)
         px, py = kernel_array(x), kernel_array(y)
@@ -137,8 +140,8 @@ class ReferenceLine:
         s = np.asarray(s_m, dtype=float)
         d = np.asarray(d_m, dtype=float)
         if self.straight:                                       # one segment: the same numbers,
-            (ax, ay), (ux, uy) = self.points[0], self.seg_dir[0]  # fewer array operations
-            t = s - self.s_vertex[0]
+            (ax, ay), (ux, uy) = self._point_list[0], self._dir_list[0]  # fewer array operations
+            t = s - self._s_list[0]
             return ax + t * ux - d * uy, ay + t * uy + d * ux
         j = self._segment(s)
         ux, uy = self.seg_dir[j, 0], self.seg_dir[j, 1]

@@ -63,9 +63,12 @@ class RoadFrame:
     # ---- road frame -> network ---------------------------------------------------------------
     def to_network(self, x_m, y_m, yaw_rad=0.0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Network (x, y, heading) of road-frame points with relative headings."""
-        s = np.asarray(x_m, dtype=float)
-        x, y = self.line.xy(s, np.asarray(y_m, dtype=float) - self.y0_m)
-        return x, y, np.asarray(yaw_rad, dtype=float) + self.line.heading(s)
+        x, y = self.to_network_xy(x_m, y_m)
+        return x, y, np.asarray(yaw_rad, dtype=float) + self.line.heading(np.asarray(x_m, dtype=float))
+
+    def to_network_xy(self, x_m, y_m) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`to_network`'s network (x, y) alone (e.g. of a plan's points)."""
+        return self.line.xy(x_m, np.asarray(y_m, dtype=float) - self.y0_m)
 
     def to_network_point(self, x_m: float, y_m: float) -> tuple[float, float]:
         """:meth:`to_network`'s network (x, y) of one road-frame point (floats)."""

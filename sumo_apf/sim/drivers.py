@@ -81,7 +81,7 @@ class StackDriver:
         ax, ay = self.model.accelerations(snap.ego, steer)
         focus = plan.debug.focus
         focus_id = snap.obstacles[focus].id if focus is not None else ""
-        path_x, path_y, _ = self.frame.to_network(plan.x_m, plan.y_m)
+        path_x, path_y = self.frame.to_network_xy(plan.x_m, plan.y_m)
         return Decision(steer_rad=steer, ax_mps2=ax, ay_mps2=ay, ref_x_m=float(path_x[1]),
                         ref_y_m=float(path_y[1]), target_speed_mps=plan.target_speed_mps,
                         mode=plan.mode, accel_demand_mps2=accel, mpc_status=mpc_debug.status,
@@ -133,7 +133,7 @@ class CarefulStackDriver(StackDriver):
         steer, mpc_debug = self.mpc.update(*self.frame.for_tracking(ego, plan))
         self._watch.lap("mpc")
         ax, ay = self.model.accelerations(ego, steer)
-        path_x, path_y, _ = self.frame.to_network(plan.x_m, plan.y_m)
+        path_x, path_y = self.frame.to_network_xy(plan.x_m, plan.y_m)
         return Decision(steer_rad=steer, ax_mps2=ax, ay_mps2=ay, ref_x_m=float(path_x[1]),
                         ref_y_m=float(path_y[1]), target_speed_mps=long.target_speed_mps, mode=LK,
                         accel_demand_mps2=long.accel_mps2, mpc_status=mpc_debug.status,
