@@ -7,7 +7,7 @@ milliseconds:
 
 - a folder of ``$SUMO_APF_NUMBA_CACHE`` if set, else of ``$XDG_CACHE_HOME/sumo_apf/numba``
   (``~/.cache/...``), named by the package's and numba's versions and a hash of the package's
-  sources: numba checks only the calling kernel's own file, so a kernel calling one of another
+  folder and sources: numba checks only the calling kernel's own file, so a kernel calling one of another
   file would otherwise keep stale code after an edit or an upgrade. An explicit
   ``NUMBA_CACHE_DIR`` wins (numba's own setting, used as it is). The package's folder is never
   written, so a read-only site-packages works; numba writes each cache file under a temporary
@@ -34,9 +34,10 @@ CACHE_ENV = "SUMO_APF_NUMBA_CACHE"
 
 
 def _sources_digest() -> str:
-    """A hash of the package's Python sources (the kernels and everything they call)."""
+    """A hash of the package's folder and its Python sources (the kernels and everything they
+    call): each installed copy compiles for itself (numba keys its files by their folder)."""
     root = Path(__file__).parent
-    digest = hashlib.sha256()
+    digest = hashlib.sha256(str(root.resolve()).encode())
     for path in sorted(root.rglob("*.py")):
         digest.update(path.relative_to(root).as_posix().encode())
         digest.update(path.read_bytes())
