@@ -56,6 +56,7 @@ def cache_dir() -> Path:
 os.environ.setdefault("NUMBA_CACHE_DIR", str(cache_dir()))
 
 import numba  # noqa: E402  (after NUMBA_CACHE_DIR: numba reads it when first imported)
+from numba.core import sigutils  # noqa: E402
 
 _config: Any = numba.config  # numba's settings (read from the environment at its import)
 if not _config.CACHE_DIR:  # numba imported before this module: point its cache here too
@@ -93,7 +94,9 @@ def compile_once() -> float:
           file=sys.stderr, flush=True)
     t0 = time.perf_counter()
     for dispatcher, signature in _KERNELS:
-        dispatcher.compile(signature)
+        # by the argument types alone: the key under which a call finds the compiled code
+        args, _ = sigutils.normalize_signature(signature)
+        dispatcher.compile(tuple(args))
     elapsed = time.perf_counter() - t0
     try:
         where.mkdir(parents=True, exist_ok=True)
