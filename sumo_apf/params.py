@@ -129,6 +129,15 @@ class ApfParams:
                                      "must clear the vehicle ahead sooner than the comfort bound "
                                      "allows (the MPC's own a_y bound stays 0.4 g, eq (40)); "
                                      "<= path_ay_max_g switches it off")
+    path_heading_urgent_deg: float = _p(15.0, "-", "deg", "(32)", 0.0, 45.0,
+                                        doc="beyond the paper: while the lateral-acceleration bound "
+                                            "is raised for urgency (path_ay_urgent_g), the heading "
+                                            "bound rises with it, up to this, to the heading of the "
+                                            "raised move's peak lateral speed sqrt(a_y D) (D the "
+                                            "lateral distance to the target lane's centre): at low "
+                                            "speed path_heading_max_deg alone caps the lateral "
+                                            "speed (1.1 m/s at 45 km/h) below what clearing needs. "
+                                            "<= path_heading_max_deg switches it off")
     lc_clear_ttc_s: float = _p(1.2, "-", "s", "(32)", 0.0, 10.0,
                                doc="beyond the paper: the urgency test of path_ay_urgent_g asks the "
                                    "lane change to clear the closing vehicle ahead this long before "

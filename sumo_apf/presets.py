@@ -30,6 +30,8 @@ PAPER_PRESET: Mapping[str, Any] = MappingProxyType({
     "apf.lc_lateral_floor": 0,
     # eq (32): the path keeps apf.path_ay_max_g whatever the urgency (<= it: off)
     "apf.path_ay_urgent_g": 0.0,
+    # eq (32): the path keeps apf.path_heading_max_deg whatever the urgency (<= it: off)
+    "apf.path_heading_urgent_deg": 0.0,
     # the urgency test asks no clearance before contact (inert once path_ay_urgent_g is off)
     "apf.lc_clear_ttc_s": 0.0,
     # eq (14): the walls alone, no margin from the road's outer edges

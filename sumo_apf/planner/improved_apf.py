@@ -70,6 +70,15 @@ def bang_bang_accel_mps2(dy_m: float, move_m: float, t_s: float) -> float:
     return (root / t_s) ** 2
 
 
+def urgent_heading_rad(ay_move_m2ps2: float, speed_mps: float, comfort_rad: float, cap_rad: float) -> float:
+    """The heading bound of an urgent lane change: that of the peak lateral speed sqrt(a_y D) of its
+    move (``ay_move_m2ps2`` = a_y D), at least ``comfort_rad``, at most ``cap_rad`` (<= comfort: off)."""
+    if cap_rad <= comfort_rad or speed_mps <= 0.0:
+        return comfort_rad
+    sin_peak = math.sqrt(max(ay_move_m2ps2, 0.0)) / speed_mps
+    return min(max(math.asin(min(sin_peak, 1.0)), comfort_rad), cap_rad)
+
+
 class _Bounds(NamedTuple):
     """A plan's bounds for its debug record: the footprint's speed cap (nan: none), the path's
     lateral-acceleration bound and the lateral acceleration its lane change needs."""
@@ -190,7 +199,10 @@ class ImprovedApfPlanner:
         limits = self._limits
         urgent = max(p.apf.path_ay_urgent_g * G_MPS2, limits.ay_max_mps2)
         if new.mode == LC and ay_need > limits.ay_max_mps2:  # urgency-scaled lateral bound
-            limits = dataclasses.replace(limits, ay_max_mps2=min(ay_need, urgent))
+            ay = min(ay_need, urgent)
+            limits = dataclasses.replace(limits, ay_max_mps2=ay, heading_max_rad=urgent_heading_rad(
+                ay * abs(road.lane_centre_m(new.lane) - ego.y_m), ego.speed_mps, limits.heading_max_rad,
+                math.radians(p.apf.path_heading_urgent_deg)))
         goal_y = road.lane_centre_m(new.lane) if new.mode == LC else math.nan
         speed_rec = None
         if p.speed.acc_enabled:

@@ -10,7 +10,7 @@ from kinematic_loop import DT_S, LANE0_Y_M, ROAD, SCENARIO_1, SCENARIO_2, SCENAR
 
 from sumo_apf.footprint import Rect, distance
 from sumo_apf.params import Params, build_params
-from sumo_apf.planner.improved_apf import ImprovedApfPlanner
+from sumo_apf.planner.improved_apf import ImprovedApfPlanner, urgent_heading_rad
 from sumo_apf.planner.path import PathLimits
 from sumo_apf.planner.plan import LC, LK
 from sumo_apf.snapshot import Obstacle, Snapshot
@@ -115,14 +115,15 @@ def test_deterministic_and_reset_forgets_the_mode():
 
 def test_speed_cap_for_a_vehicle_the_footprint_would_touch():
     # a slower car cut in 8 m ahead (bumper gap 3.5 m): the lane change is feasible, but the ego's
-    # footprint along the planned path still meets it, so the target speed is capped at its speed
+    # footprint along the planned path still meets it (at the comfort heading bound), so the target
+    # speed is capped at its speed
     cut_in = car("C", 8.0, 0, 17.0)
     snap = Snapshot(0.0, EgoState(0.0, LANE0_Y_M, 0.0, 20.0), (cut_in,), ROAD, 20.0, 0)
-    paper = build_params({"speed.acc_enabled": 0})
+    paper = build_params({"speed.acc_enabled": 0, "apf.path_heading_urgent_deg": 0.0})
     plan = ImprovedApfPlanner(paper, DT_S).plan(snap)
     assert plan.mode == LC and plan.target_speed_mps == 17.0 and plan.debug.speed_cap_mps == 17.0
     # with the longitudinal layers: the comfort brake, its first step jerk-limited (2.5 m/s^3)
-    no_guard = build_params({"speed.rss_guard": 0})
+    no_guard = build_params({"speed.rss_guard": 0, "apf.path_heading_urgent_deg": 0.0})
     plan = ImprovedApfPlanner(no_guard, DT_S).plan(snap)
     assert plan.debug.speed is not None
     assert plan.debug.speed.a_ref_mps2 == pytest.approx(-2.5 * DT_S) and plan.target_speed_mps < 20.0
@@ -154,3 +155,12 @@ def test_finite_plan_for_any_finite_snapshot(y, yaw, speed, vy, obstacles, with_
         assert np.all(np.isfinite(plan.yaw_rad)) and plan.x_m.shape == (P.mpc.n_p + 1,)
         assert math.isfinite(plan.target_speed_mps) and 0.0 <= plan.target_speed_mps <= 20.0
         assert all(not math.isinf(v) for v in plan.debug.numbers().values())
+
+
+def test_an_urgent_lane_change_raises_the_heading_bound_to_its_peak_lateral_speed():
+    comfort, cap = math.radians(5.0), math.radians(15.0)
+    # a_y = 0.3 g over the 3.75 m lane: peak lateral speed sqrt(2.94 * 3.75) = 3.32 m/s
+    assert urgent_heading_rad(2.942 * 3.75, 30.0, comfort, cap) == pytest.approx(math.asin(3.3216 / 30.0), rel=1e-3)
+    assert urgent_heading_rad(2.942 * 3.75, 12.66, comfort, cap) == cap        # 15.2 deg: capped
+    assert urgent_heading_rad(0.1 * 3.75, 30.0, comfort, cap) == comfort        # below the comfort bound
+    assert urgent_heading_rad(2.942 * 3.75, 12.66, comfort, comfort) == comfort  # switched off
