@@ -25,7 +25,9 @@ Beyond the paper, each behind a parameter that switches it off:
 - A lane change turns back (``safety.lc_abort``, :meth:`ImprovedApfPlanner._aborts`) when its
   target lane's rear gap closes while the ego's centre is still in the lane it left.
 - An urgency-scaled lateral bound: in LC the path's lateral-acceleration bound is what clearing the
-  vehicle ahead before contact needs, between ``apf.path_ay_max_g`` and ``apf.path_ay_urgent_g``.
+  vehicle ahead before contact needs, between ``apf.path_ay_max_g`` and ``apf.path_ay_urgent_g``,
+  and the heading bound rises with it to the move's peak lateral speed, up to
+  ``apf.path_heading_urgent_deg`` (:func:`urgent_heading_rad`).
 - The path options of :class:`sumo_apf.planner.path.PathLimits` and the edge margin
   ``apf.edge_margin_m``.
 """
