@@ -275,7 +275,7 @@ def throughput_rows(size: BenchSize) -> list[tuple]:
 
 def sumo_step_rows(size: BenchSize) -> list[tuple]:
     """SUMO's own step under the co-simulation's settings, each switched off in turn, and at
-    each sublane width (``sumo_step_lateral_<mm>mm_us``)."""
+    each sublane width (``sumo_step_lateral_<res>_us``, <res> in metres)."""
     from sumo_apf.batch.sumo_step_cost import lateral_step_costs_us, sumo_step_costs_us
 
     scenario = with_planner(bench_scenario(size.duration_s), "sumo")

@@ -45,8 +45,8 @@ LATERAL_RESOLUTIONS_M = (0.375, 0.5, 0.8, 1.25)
 
 
 def lateral_variant(resolution_m: float) -> str:
-    """The variant name of a sublane width, in whole millimetres (``lateral_375mm``)."""
-    return f"lateral_{round(1000 * resolution_m)}mm"
+    """The variant name of a sublane width, in metres as the parameter gives it (``lateral_0.375``)."""
+    return f"lateral_{resolution_m:g}"
 
 
 def _at_resolution(scenario: Scenario, resolution_m: float) -> Scenario:

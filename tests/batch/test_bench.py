@@ -15,8 +15,8 @@ SECOND_ROUND_FIGURES = {
     "episodes_per_hour_per_core", "catalogue_cases_per_s", "long_episode_over_sumo_ego",
     "profile_stack_us", "profile_stack_300_us", "sumo_step_all_us", "sumo_step_no_sublane_us",
     "sumo_step_no_ssm_us", "sumo_step_no_subscription_us", "sumo_step_none_us", "numba_import_s",
-    "sumo_step_lateral_375mm_us", "sumo_step_lateral_500mm_us", "sumo_step_lateral_800mm_us",
-    "sumo_step_lateral_1250mm_us"}
+    "sumo_step_lateral_0.375_us", "sumo_step_lateral_0.5_us", "sumo_step_lateral_0.8_us",
+    "sumo_step_lateral_1.25_us"}
 
 
 def test_quick_bench_writes_every_figure(tmp_path, capsys):
@@ -63,7 +63,7 @@ def test_lateral_step_costs_name_each_width():
 
     costs = lateral_step_costs_us(with_planner(bench_scenario(0.5), "sumo"), repeats=1,
                                   resolutions_m=(0.375, 1.25))
-    assert set(costs) == {"lateral_375mm", "lateral_1250mm"}
+    assert set(costs) == {"lateral_0.375", "lateral_1.25"}
     assert all(v > 0 for v in costs.values())
 
 
