@@ -64,6 +64,14 @@ class SafetyParams:
                               "where F is slower) plus d_0, so "
                               "the gap stays safe against R's speed over the whole lane change; 0: "
                               "the paper's (3), Delta L_1 + v_r t_0")
+    lc_overtake_rear: int = _p(1, "-", "0/1", "(1)-(3)", 0, 1,
+                               doc="beyond the paper (RSS's safe distance, as lc_rear_rss): leaving "
+                                   "the home lane to pass a slower leader, the target lane's rear "
+                                   "vehicle R, if faster than the desired speed, must not close to "
+                                   "RSS's distance plus d_0 before the ego, at its desired speed, "
+                                   "has passed the leader by the spacing (3) of its return; a rear "
+                                   "car that never brakes otherwise hits an ego still overtaking; "
+                                   "0: the lane change alone is tested")
     lc_abort: int = _p(1, "-", "0/1", "(1)", 0, 1,
                        doc="beyond the paper: a lane change whose target lane's rear vehicle no "
                            "longer leaves the spacing of (1) (tested every step) returns to the "

@@ -22,6 +22,8 @@ Beyond the paper, each behind a parameter that switches it off:
 - The longitudinal guard and the held emergency brake of :mod:`sumo_apf.planner.speed_reference`
   (``speed.rss_guard``, ``speed.aeb_release_share``): within RSS's d_min of the leader the
   decision of (44) is due as well, and no lane change is begun while the emergency brake is held.
+- An overtake is begun only where it is over before a faster rear car of the target lane arrives
+  (``safety.lc_overtake_rear``, :func:`~sumo_apf.planner.lane_check.overtake_outruns_rear`).
 - A lane change turns back (``safety.lc_abort``, :meth:`ImprovedApfPlanner._aborts`) when its
   target lane's rear gap closes while the ego's centre is still in the lane it left.
 - An urgency-scaled lateral bound: in LC the path's lateral-acceleration bound is what clearing the
@@ -49,7 +51,7 @@ from sumo_apf.planner.decision import (
     next_state,
     target_speed_mps,
 )
-from sumo_apf.planner.lane_check import NO_LANE, LaneSpacing, gains_time, lane_spacing
+from sumo_apf.planner.lane_check import NO_LANE, LaneSpacing, gains_time, lane_spacing, overtake_outruns_rear
 from sumo_apf.planner.obstacles import CutInWatch, ObstacleArrays, bumper_gaps_m, lateral_overlap, touched_ahead
 from sumo_apf.planner.path import PathLimits, drivable_band_m, roll_out, speed_profile
 from sumo_apf.planner.plan import LC, LK, Plan, PlanDebug, SpeedRecord
@@ -149,6 +151,9 @@ class ImprovedApfPlanner:
                 and spacing.feasible and not gains_time(obs, state.lane, lane, road, ego.x_m, v_d,
                                                          self._p.safety):
             spacing = dataclasses.replace(spacing, feasible=False)    # MOBIL's incentive criterion
+        if lane is not None and leaving_home and self._p.safety.lc_overtake_rear and spacing.feasible \
+                and not overtake_outruns_rear(obs, state.lane, lane, road, ego.x_m, v_d, self._p.safety):
+            spacing = dataclasses.replace(spacing, feasible=False)    # the overtake outruns R
         leader = self._leader(obs, state.lane, snap)
         in_range = near = False
         if leader is not None:

@@ -16,6 +16,8 @@ Documented choices:
 - Beyond the paper (``safety.lc_rear_rss``): a faster R must still be RSS's safe distance behind
   the ego after the manoeuvre (:func:`~sumo_apf.planner.safety_distance.rear_rss_spacing_m`),
   the ego then at F's speed where F is slower (it will follow F).
+- Beyond the paper (``safety.lc_overtake_rear``): an overtake must be over before a faster R
+  arrives, see :func:`overtake_outruns_rear`.
 """
 from __future__ import annotations
 
@@ -103,3 +105,23 @@ def gains_time(obs: ObstacleArrays, kept_lane: int, lane: int, road: Road, ego_x
     kept = time_to_front(kept_lane)
     tolerance_s = p.d0_m / desired_speed_mps if desired_speed_mps > 0.0 else math.inf
     return time_to_front(lane) > kept + tolerance_s
+
+
+def overtake_outruns_rear(obs: ObstacleArrays, kept_lane: int, lane: int, road: Road, ego_x_m: float,
+                          desired_speed_mps: float, p: SafetyParams) -> bool:
+    """Whether an overtake through ``lane`` of the kept lane's slower leader is over before the
+    target lane's rear vehicle R, faster than the desired speed, has closed to RSS's safe distance
+    plus d_0 (``safety.lc_overtake_rear``): at the desired speed the ego passes the leader by the
+    spacing S_r (3) its return needs, the leader then its rear vehicle. No slower leader, no R or
+    an R no faster: True (centre gaps, as the spacing test)."""
+    leader, _ = obs.neighbours(kept_lane, road, ego_x_m)
+    _, rear = obs.neighbours(lane, road, ego_x_m)
+    if leader is None or rear is None:
+        return True
+    v_lead, v_rear = float(obs.vx_mps[leader]), float(obs.vx_mps[rear])
+    if not (v_lead < desired_speed_mps < v_rear):
+        return True
+    pass_m = float(obs.x_m[leader]) - ego_x_m + safety.rear_spacing_m(v_lead, desired_speed_mps, p)   # eq (3)
+    room_m = (ego_x_m - float(obs.x_m[rear]) - p.d0_m
+              - safety.rss_gap_m(v_rear, desired_speed_mps, p.t0_s, 0.0, p.a_br_mps2, p.a_be_mps2))
+    return room_m / (v_rear - desired_speed_mps) > pass_m / (desired_speed_mps - v_lead)
