@@ -133,8 +133,16 @@ def test_a_lane_closed_by_a_faster_rear_car_is_not_changed_into(rear_offset_m, r
 
 def test_the_rear_rss_spacing_switched_off_changes_into_the_closing_gap():
     r = run("lead_lane_closed", {"actors.R.offset_m": -70.0, "actors.R.speed_kmh": 160.0,
-                                 "safety.lc_rear_rss": 0})
+                                 "safety.lc_rear_rss": 0, "safety.lc_overtake_rear": 0})
     assert r.row["collision"] == 1
+
+
+def test_an_overtake_the_faster_rear_car_would_not_let_finish_is_not_begun():
+    """The lane change alone passes the rear car's RSS test; the overtake behind it does not."""
+    kept = run("overtake_rear_closing")
+    assert kept.row["collision"] == 0 and kept.row["lane_changes"] == 0
+    begun = run("overtake_rear_closing", {"safety.lc_overtake_rear": 0})
+    assert begun.row["collision"] == 1 and begun.row["lane_changes"] >= 1
 
 
 @pytest.mark.parametrize("ego_kmh, offset_m, lat_mps", [(90.0, 30.0, 1.0), (100.0, 35.0, 1.0), (90.0, 30.0, 0.8)])
