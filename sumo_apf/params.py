@@ -72,6 +72,14 @@ class SafetyParams:
                                    "has passed the leader by the spacing (3) of its return; a rear "
                                    "car that never brakes otherwise hits an ego still overtaking; "
                                    "0: the lane change alone is tested")
+    lc_braking_rear: int = _p(1, "-", "0/1", "(1)-(3)", 0, 1,
+                              doc="beyond the paper (RSS's safe distance, as lc_rear_rss): a lane "
+                                  "change whose lateral move cannot clear the vehicle ahead before "
+                                  "contact within apf.path_ay_urgent_g (the emergency brake will act "
+                                  "during it) is begun only where the target lane's rear vehicle R "
+                                  "could stop behind the ego braking to a stand: a gap above RSS's "
+                                  "d_min to a stopped car plus d_0; else the ego brakes in its lane. "
+                                  "0: the spacing test at the ego's speed alone")
     lc_abort: int = _p(1, "-", "0/1", "(1)", 0, 1,
                        doc="beyond the paper: a lane change whose target lane's rear vehicle no "
                            "longer leaves the spacing of (1) (tested every step) returns to the "

@@ -22,6 +22,8 @@ PAPER_PRESET: Mapping[str, Any] = MappingProxyType({
     "safety.lc_rear_rss": 0,
     # the lane change alone is tested, not the overtake it begins
     "safety.lc_overtake_rear": 0,
+    # a lane change that must brake is tested like any other
+    "safety.lc_braking_rear": 0,
     # a lane change, once begun, goes on whatever its target lane's rear gap does
     "safety.lc_abort": 0,
     # eq (23) uncapped: 60 m/s is the field's upper bound, above any closing speed on a road

@@ -24,6 +24,8 @@ Beyond the paper, each behind a parameter that switches it off:
   decision of (44) is due as well, and no lane change is begun while the emergency brake is held.
 - An overtake is begun only where it is over before a faster rear car of the target lane arrives
   (``safety.lc_overtake_rear``, :func:`~sumo_apf.planner.lane_check.overtake_outruns_rear`).
+- A lane change that must brake (steering alone cannot clear the vehicle ahead) is begun only
+  where the target lane's rear vehicle could stop behind a stopped ego (``safety.lc_braking_rear``).
 - A lane change turns back (``safety.lc_abort``, :meth:`ImprovedApfPlanner._aborts`) when its
   target lane's rear gap closes while the ego's centre is still in the lane it left.
 - An urgency-scaled lateral bound: in LC the path's lateral-acceleration bound is what clearing the
@@ -56,7 +58,7 @@ from sumo_apf.planner.obstacles import CutInWatch, ObstacleArrays, bumper_gaps_m
 from sumo_apf.planner.path import PathLimits, drivable_band_m, roll_out, speed_profile
 from sumo_apf.planner.plan import LC, LK, Plan, PlanDebug, SpeedRecord
 from sumo_apf.planner.resultant import ImprovedField, ObstacleModel
-from sumo_apf.planner.safety_distance import braking_distance_m
+from sumo_apf.planner.safety_distance import braking_distance_m, rss_gap_m
 from sumo_apf.planner.speed_reference import Lead, SpeedReference, comfortable_stop_suffices, ego_centre_x_m, path_leads
 from sumo_apf.snapshot import Snapshot
 
@@ -154,6 +156,9 @@ class ImprovedApfPlanner:
         if lane is not None and leaving_home and self._p.safety.lc_overtake_rear and spacing.feasible \
                 and not overtake_outruns_rear(obs, state.lane, lane, road, ego.x_m, v_d, self._p.safety):
             spacing = dataclasses.replace(spacing, feasible=False)    # the overtake outruns R
+        if lane is not None and state.mode == LK and self._p.safety.lc_braking_rear and spacing.feasible \
+                and not self._rear_holds_braking(obs, lane, snap):
+            spacing = dataclasses.replace(spacing, feasible=False)    # R could not stop behind it
         leader = self._leader(obs, state.lane, snap)
         in_range = near = False
         if leader is not None:
@@ -169,6 +174,24 @@ class ImprovedApfPlanner:
         if new.mode == LC and state.mode == LC and self._aborts(obs, new.lane, spacing, snap):
             new = DecisionState(LC, road.lane_of(ego.y_m))   # back to the lane it left
         return new, lane, spacing
+
+    def _rear_holds_braking(self, obs: ObstacleArrays, lane: int, snap: Snapshot) -> bool:
+        """Beyond the paper (``safety.lc_braking_rear``): a lane change into ``lane`` that steering
+        cannot make clear the vehicle ahead within the urgent lateral bound, so that the ego will
+        brake during it, leaves the target lane's rear vehicle RSS's distance to a stopped ego plus
+        d_0 (centre gaps, as the spacing test); True where steering can clear it or there is no
+        rear vehicle."""
+        p, ego, veh = self._p, snap.ego, self._p.vehicle
+        gaps = bumper_gaps_m(obs, ego_centre_x_m(ego, veh), ego.yaw_rad, veh.length_m, veh.width_m)
+        urgent = max(p.apf.path_ay_urgent_g * G_MPS2, self._limits.ay_max_mps2)
+        if self._lateral_need_mps2(obs, gaps, snap, DecisionState(LC, lane)) <= urgent:
+            return True
+        _, rear = obs.neighbours(lane, snap.road, ego.x_m)
+        if rear is None:
+            return True
+        sp = p.safety
+        stop_m = rss_gap_m(float(obs.vx_mps[rear]), 0.0, sp.t0_s, 0.0, sp.a_br_mps2, sp.a_be_mps2) + sp.d0_m
+        return ego.x_m - float(obs.x_m[rear]) > stop_m
 
     def _aborts(self, obs: ObstacleArrays, target: int, spacing: LaneSpacing, snap: Snapshot) -> bool:
         """Beyond the paper (``safety.lc_abort``): the lane change under way turns back, its
