@@ -137,6 +137,14 @@ def test_the_rear_rss_spacing_switched_off_changes_into_the_closing_gap():
     assert r.row["collision"] == 1
 
 
+def test_a_lane_change_that_must_brake_is_not_begun_in_front_of_a_car_that_could_not_stop():
+    """Steering cannot clear the stationary car in time; the rear gap passes at the ego's speed."""
+    kept = run("swerve_rear_closing")
+    assert kept.row["collision"] == 0 and kept.row["lane_changes"] == 0
+    begun = run("swerve_rear_closing", {"safety.lc_braking_rear": 0})
+    assert begun.row["collision"] == 1 and begun.row["lane_changes"] >= 1
+
+
 def test_an_overtake_the_faster_rear_car_would_not_let_finish_is_not_begun():
     """The lane change alone passes the rear car's RSS test; the overtake behind it does not."""
     kept = run("overtake_rear_closing")
