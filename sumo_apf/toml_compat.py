@@ -1,8 +1,10 @@
 """The TOML reader: the standard library's ``tomllib`` (Python >= 3.11), else ``tomli`` (3.10),
-which has the same API; :func:`read_toml_file` reads an input file with one-line errors."""
+which has the same API; :func:`read_toml_file` reads an input file with one-line errors,
+:func:`reject_unknown_keys` checks its top-level keys."""
 from __future__ import annotations
 
 import sys
+from collections.abc import Iterable, Mapping
 from pathlib import Path
 from typing import Any
 
@@ -13,7 +15,7 @@ if sys.version_info >= (3, 11):
 else:  # pragma: no cover - exercised on Python 3.10 only
     import tomli as tomllib
 
-__all__ = ["read_toml_file", "tomllib"]
+__all__ = ["read_toml_file", "reject_unknown_keys", "tomllib"]
 
 
 def read_toml_file(path: Path, kind: str) -> dict[str, Any]:
@@ -29,3 +31,11 @@ def read_toml_file(path: Path, kind: str) -> dict[str, Any]:
         raise InputError(f"{path}: not valid TOML: {err}") from None
     except (OSError, UnicodeDecodeError) as err:
         raise InputError(f"{path}: cannot read the {kind} file: {err}") from None
+
+
+def reject_unknown_keys(src: str, table: Mapping[str, Any], known: Iterable[str]) -> None:
+    """InputError naming the first (sorted) key of ``table`` that is not in ``known``."""
+    known = tuple(known)
+    unknown = sorted(set(table) - set(known))
+    if unknown:
+        raise InputError(f"{src}: {unknown[0]}: unknown key (known: {', '.join(known)})")

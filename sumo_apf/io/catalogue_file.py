@@ -49,7 +49,7 @@ from sumo_apf.errors import InputError
 from sumo_apf.io.packaged import packaged_tomls
 from sumo_apf.io.scenario import apply_overrides, is_valid_key, parse_scenario
 from sumo_apf.scripted_actors import displacement_time_s
-from sumo_apf.toml_compat import read_toml_file
+from sumo_apf.toml_compat import read_toml_file, reject_unknown_keys
 
 #: catalogue.csv's case-parameter columns, in order
 CASE_PARAMS: tuple[str, ...] = ("ego_speed_kmh", "target_speed_kmh", "headway_m",
@@ -170,9 +170,7 @@ def load_family(path: Path | str) -> Family:
     path = Path(path)
     src = str(path)
     raw = read_toml_file(path, "family")
-    unknown = sorted(set(raw) - set(_KEYS))
-    if unknown:
-        raise InputError(f"{src}: {unknown[0]}: unknown key (known: {', '.join(_KEYS)})")
+    reject_unknown_keys(src, raw, _KEYS)
     for key in ("family", "what", "source"):
         if not isinstance(raw.get(key), str) or not raw[key]:
             raise InputError(f"{src}: {key}: expected a non-empty string")

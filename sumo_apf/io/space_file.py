@@ -43,7 +43,7 @@ from sumo_apf.errors import InputError
 from sumo_apf.io.catalogue_file import evaluate
 from sumo_apf.io.packaged import packaged_tomls
 from sumo_apf.io.scenario import apply_overrides, check_one_line, is_valid_key, parse_scenario
-from sumo_apf.toml_compat import read_toml_file
+from sumo_apf.toml_compat import read_toml_file, reject_unknown_keys
 
 _KEYS = ("space", "what", "source", "scenario", "ranges", "choices", "set", "adjacent")
 ADJACENT = "adjacent"  # the choice whose values add actors ([adjacent.<value>])
@@ -220,9 +220,7 @@ def load_space(path: Path | str) -> Space:
     path = Path(path)
     src = str(path)
     raw = read_toml_file(path, "space")
-    unknown = sorted(set(raw) - set(_KEYS))
-    if unknown:
-        raise InputError(f"{src}: {unknown[0]}: unknown key (known: {', '.join(_KEYS)})")
+    reject_unknown_keys(src, raw, _KEYS)
     name = raw.get("space", path.stem)
     if not isinstance(name, str) or not re.fullmatch(r"[A-Za-z0-9_-]+", name):
         raise InputError(f"{src}: space: expected a name of letters, digits, _ and -, got {name!r}")

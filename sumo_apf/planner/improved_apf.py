@@ -102,6 +102,8 @@ class ImprovedApfPlanner:
         self._p = params
         self._dt = dt_s
         self._limits = PathLimits.of(params)
+        # the urgency-scaled lateral bound's ceiling (apf.path_ay_urgent_g, at least the comfort bound)
+        self._urgent_ay_mps2 = max(params.apf.path_ay_urgent_g * G_MPS2, self._limits.ay_max_mps2)
         self._model = ObstacleModel(params)
         self._t_s = np.arange(params.mpc.n_p + 1) * dt_s  # the path points' times
         self._state: DecisionState | None = None
@@ -183,8 +185,7 @@ class ImprovedApfPlanner:
         rear vehicle."""
         p, ego, veh = self._p, snap.ego, self._p.vehicle
         gaps = bumper_gaps_m(obs, ego_centre_x_m(ego, veh), ego.yaw_rad, veh.length_m, veh.width_m)
-        urgent = max(p.apf.path_ay_urgent_g * G_MPS2, self._limits.ay_max_mps2)
-        if self._lateral_need_mps2(obs, gaps, snap, DecisionState(LC, lane)) <= urgent:
+        if self._lateral_need_mps2(obs, gaps, snap, DecisionState(LC, lane)) <= self._urgent_ay_mps2:
             return True
         _, rear = obs.neighbours(lane, snap.road, ego.x_m)
         if rear is None:
@@ -226,8 +227,7 @@ class ImprovedApfPlanner:
         gaps = bumper_gaps_m(obs, ego_centre_x_m(snap.ego, p.vehicle), snap.ego.yaw_rad,
                              p.vehicle.length_m, p.vehicle.width_m)
         ay_need = self._lateral_need_mps2(obs, gaps, snap, new)
-        limits = self._limits
-        urgent = max(p.apf.path_ay_urgent_g * G_MPS2, limits.ay_max_mps2)
+        limits, urgent = self._limits, self._urgent_ay_mps2
         if new.mode == LC and ay_need > limits.ay_max_mps2:  # urgency-scaled lateral bound
             ay = min(ay_need, urgent)
             limits = dataclasses.replace(limits, ay_max_mps2=ay, heading_max_rad=urgent_heading_rad(
